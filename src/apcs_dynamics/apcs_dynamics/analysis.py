@@ -38,10 +38,12 @@ def transmission_zeros(system: StateSpace) -> np.ndarray:
     pencil_b = np.zeros_like(pencil_a)
     pencil_b[:n, :n] = np.eye(n)
     alpha, beta = scipy.linalg.eig(pencil_a, pencil_b, right=False, homogeneous_eigvals=True)
-    scale = max(1.0, float(np.max(np.abs(pencil_a))))
-    finite = np.abs(beta) > 1e-9 * np.abs(alpha) / scale
+    finite = np.abs(beta) > 1e-12 * np.abs(alpha)
     zeros = alpha[finite] / beta[finite]
-    return _sorted(zeros[np.abs(zeros) < 1e12])
+    # infinite zeros come out of the QZ step as huge finite numbers; no physical zero of
+    # these structures lies 1e4 times beyond the fastest pole
+    radius = max(1.0, float(np.max(np.abs(np.linalg.eigvals(A)), initial=0.0)))
+    return _sorted(zeros[np.abs(zeros) < 1e4 * radius])
 
 
 def pole_zero(system: StateSpace, minimal: bool = False, tolerance: float = 1e-6) -> PoleZero:

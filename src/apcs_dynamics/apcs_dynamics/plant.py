@@ -1,0 +1,41 @@
+"""A plant: its parameters, assembled equations, linear and nonlinear models, in one object."""
+
+from __future__ import annotations
+
+from functools import cached_property
+from pathlib import Path
+
+from .assembly import Assembly, assemble
+from .linear import StateSpace, ZohIntegrator, state_space
+from .nonlinear import NonlinearModel
+from .params import PlantParams, load_plant
+
+
+class Plant:
+    """Entry point to the dynamics core.
+
+    >>> plant = Plant.from_file('ros2_ws/config/plants/apparatus1.yaml')
+    >>> zoh = plant.zoh()               # exact ZOH of the linear model
+    >>> x = zoh.step(zoh.initial_state(), u, 1e-3)
+    """
+
+    def __init__(self, params: PlantParams):
+        self.params = params
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> Plant:
+        return cls(load_plant(path))
+
+    @cached_property
+    def assembly(self) -> Assembly:
+        return assemble(self.params)
+
+    @cached_property
+    def linear(self) -> StateSpace:
+        return state_space(self.assembly)
+
+    def zoh(self) -> ZohIntegrator:
+        return ZohIntegrator(self.linear)
+
+    def nonlinear(self) -> NonlinearModel:
+        return NonlinearModel(self.assembly)
