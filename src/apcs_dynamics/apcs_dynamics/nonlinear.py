@@ -132,12 +132,24 @@ class NonlinearModel:
                     tensor[nu_rows, 3 + j, p.start + k] -= m_inv[:, 0:3] @ cross[j, k]
                     tensor[nu_rows, j, p.start + k] -= m_inv[:, 3:6] @ cross[j, k]
         tensor[self.quat, 0:3, qt] = 0.5 * _quaternion_rate_basis().transpose(1, 0, 2)
-        self._AR = np.vstack([A, R])
         self._W = tensor.reshape(size, n_w * n_r)
         self._w = slice(self.nu.start, self.nu.start + n_w)
         self._A = A
         self._B = B
         self._R = R
+        # RK4 work space: f(x) = G v with v = [x, w (x) R x, 1] and G = [A, W, B u]
+        self._G = np.hstack([A, self._W, np.zeros((size, 1))])
+        self._v = np.zeros(size + n_w * n_r + 1)
+        self._v[-1] = 1.0
+        self._v_x = self._v[:size]
+        self._v_outer = self._v[size:size + n_w * n_r].reshape(n_w, n_r)
+        self._v_w_column = self._v[self._w][:, None]
+        self._k = np.zeros((4, size))
+        self._tmp = np.zeros(size)
+        self._r = np.zeros(n_r)
+        self._r_row = self._r[None, :]
+        self._rk4_dt = None
+        self._rk4_weights = None
 
     # -- integration -----------------------------------------------------------------------
     def initial_state(self, quat: np.ndarray | None = None) -> np.ndarray:
@@ -153,27 +165,57 @@ class NonlinearModel:
         return self._derivative(x, self._B @ u)
 
     def _derivative(self, x: np.ndarray, bu: np.ndarray) -> np.ndarray:
-        size = self.size
-        z = self._AR @ x
-        return z[:size] + bu + self._W @ np.outer(x[self._w], z[size:]).ravel()
+        return self._A @ x + bu + self._W @ np.outer(x[self._w], self._R @ x).ravel()
 
     def step(self, x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
-        """One classical RK4 step of dt [s] with u held; the quaternion is renormalised."""
-        f = self._derivative
-        bu = self._B @ u
+        """One classical RK4 step of dt [s] with u held.
+
+        The quaternion is not renormalised: the dynamics do not depend on its norm (no
+        gravity or environment model reads the attitude), RK4 keeps the norm to O((w dt)^5)
+        per step, and every output normalises (rotation_vector, quaternion_to_dcm).
+        """
+        G, v, vx, outer, k, tmp, r, R = (self._G, self._v, self._v_x, self._v_outer, self._k,
+                                         self._tmp, self._r, self._R)
+        w_column, r_row = self._v_w_column, self._r_row
+        matmul, multiply, add = np.matmul, np.multiply, np.add
+        if dt != self._rk4_dt:
+            self._rk4_dt = dt
+            self._rk4_weights = (dt / 6.0) * np.array([1.0, 2.0, 2.0, 1.0])
+        matmul(self._B, u, out=G[:, -1])
         half = 0.5 * dt
-        k1 = f(x, bu)
-        k2 = f(x + half * k1, bu)
-        k3 = f(x + half * k2, bu)
-        k4 = f(x + dt * k3, bu)
-        x_next = x + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-        quat = x_next[0:4]
-        quat /= np.sqrt(quat @ quat)
-        return x_next
+        vx[:] = x
+        # stage 1: k1 = f(x)
+        matmul(R, vx, out=r)
+        multiply(w_column, r_row, out=outer)
+        matmul(G, v, out=k[0])
+        # stage 2: k2 = f(x + dt/2 k1)
+        multiply(k[0], half, out=tmp)
+        add(x, tmp, out=vx)
+        matmul(R, vx, out=r)
+        multiply(w_column, r_row, out=outer)
+        matmul(G, v, out=k[1])
+        # stage 3: k3 = f(x + dt/2 k2)
+        multiply(k[1], half, out=tmp)
+        add(x, tmp, out=vx)
+        matmul(R, vx, out=r)
+        multiply(w_column, r_row, out=outer)
+        matmul(G, v, out=k[2])
+        # stage 4: k4 = f(x + dt k3)
+        multiply(k[2], dt, out=tmp)
+        add(x, tmp, out=vx)
+        matmul(R, vx, out=r)
+        multiply(w_column, r_row, out=outer)
+        matmul(G, v, out=k[3])
+        return x + self._rk4_weights @ k
 
     # -- quantities of a state ----------------------------------------------------------------
+    def attitude(self, x: np.ndarray) -> np.ndarray:
+        """Unit attitude quaternion (x, y, z, w) of a state."""
+        quat = x[self.quat]
+        return quat / np.sqrt(quat @ quat)
+
     def rotation_vector(self, x: np.ndarray) -> np.ndarray:
-        return quaternion_to_rotation_vector(x[self.quat])
+        return quaternion_to_rotation_vector(self.attitude(x))
 
     def beam(self, x: np.ndarray) -> np.ndarray:
         """Beam pointing angles x, y [rad] (Eq. 24 with the attitude as a rotation vector)."""
@@ -187,13 +229,13 @@ class NonlinearModel:
     def angular_momentum_reference(self, x: np.ndarray) -> np.ndarray:
         """Total angular momentum in the reference frame [N m s] (constant when free and
         the body origin does not translate)."""
-        return quaternion_to_dcm(x[self.quat]) @ self.angular_momentum_body(x)
+        return quaternion_to_dcm(self.attitude(x)) @ self.angular_momentum_body(x)
 
     def linear_momentum_reference(self, x: np.ndarray) -> np.ndarray:
         """Total linear momentum in the reference frame [N s] (needs translation)."""
         if not self.assembly.translation_axes:
             raise ModelError('the plant has no translation DOFs; linear momentum is not modelled')
-        return quaternion_to_dcm(x[self.quat]) @ (self.assembly.M[3:6] @ x[self.nu])
+        return quaternion_to_dcm(self.attitude(x)) @ (self.assembly.M[3:6] @ x[self.nu])
 
     def energy(self, x: np.ndarray) -> float:
         """Kinetic plus strain energy [J] of body, appendages, boom and drive (wheels
