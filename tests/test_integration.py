@@ -197,3 +197,15 @@ def test_stored_wheel_momentum_makes_the_rates_precess_as_the_analytic_solution(
     x_lin[3:6] = [w0, 0.0, 0.0]
     x_lin = plant.zoh().step(x_lin, u, t)
     np.testing.assert_allclose(x_lin[3:6], [w0, 0.0, 0.0], atol=1e-15)
+
+
+@pytest.mark.parametrize('dt', [0.0, -1e-3, float('nan'), float('inf')])
+def test_a_step_that_is_not_positive_and_finite_is_refused_by_both_integrators(dt):
+    from apcs_dynamics.errors import ModelError
+    plant = plant_of(seed=14)
+    u = np.zeros(plant.assembly.nu)
+    zoh, model = plant.zoh(), plant.nonlinear()
+    with pytest.raises(ModelError, match='not a positive finite number'):
+        zoh.step(zoh.initial_state(), u, dt)
+    with pytest.raises(ModelError, match='not a positive finite number'):
+        model.step(model.initial_state(), u, dt)

@@ -179,6 +179,8 @@ class NonlinearModel:
         w_column, r_row = self._v_w_column, self._r_row
         matmul, multiply, add = np.matmul, np.multiply, np.add
         if dt != self._rk4_dt:
+            if not (np.isfinite(dt) and dt > 0):
+                raise ModelError(f'step {dt!r} s is not a positive finite number')
             self._rk4_dt = dt
             self._rk4_weights = (dt / 6.0) * np.array([1.0, 2.0, 2.0, 1.0])
         matmul(self._B, u, out=G[:, -1])
