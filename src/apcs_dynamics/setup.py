@@ -34,6 +34,7 @@ setup(
         'console_scripts': [
             'apcs-linear = apcs_dynamics.cli.linear:main',
             'apcs-plant-response = apcs_dynamics.cli.response:main',
+            'apcs-dynamics = apcs_dynamics.ros.node:main',
         ],
     },
 )

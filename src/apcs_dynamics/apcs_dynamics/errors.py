@@ -5,8 +5,7 @@ subclasses the matching built-in so that callers who do not know apcs can still 
 """
 
 
-class ApcsError(Exception):
-    """Base class of every error raised by apcs."""
+from apcs_common.errors import ApcsError  # one base class for every apcs package
 
 
 class ParameterError(ApcsError, ValueError):

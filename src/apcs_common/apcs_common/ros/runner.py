@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable
 
 from ..environment import ensure_dds_environment
 from ..errors import ApcsError
 
 EXIT_CONFIGURATION = 2
+LINGER_S = 0.5
 
 
 def run_node(factory: Callable, args: list[str] | None = None) -> int:
@@ -34,6 +36,11 @@ def run_node(factory: Callable, args: list[str] | None = None) -> int:
         executor.add_node(node)
         while rclpy.ok() and getattr(node, 'exit_code', None) is None:
             executor.spin_once(timeout_sec=0.2)
+        if rclpy.ok():
+            # let DDS deliver the last messages (reliable writers resend until acknowledged)
+            deadline = time.monotonic() + LINGER_S
+            while rclpy.ok() and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.05)
         return getattr(node, 'exit_code', None) or 0
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0

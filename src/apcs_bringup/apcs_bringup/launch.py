@@ -1,0 +1,221 @@
+"""apcs-launch: start every node of a system description, each in its own process.
+
+    apcs-launch SYSTEM.yaml [--duration SECONDS] [--compose] [--domain-id N] [--realtime]
+
+- every process gets the project's DDS environment (loopback-only profile unless
+  APCS_DDS_PROFILE names another) and one ROS_DOMAIN_ID, chosen per run unless given;
+- their output is forwarded line by line, prefixed with the node's name; a Fast DDS
+  "XMLPARSER Error" line is fatal (the profile was ignored);
+- Ctrl-C or SIGTERM stops them all (SIGINT, then SIGTERM, then SIGKILL after grace periods);
+- the run ends when the dynamics exits: status 0 when it finished (end_time reached), else the
+  failing node is named and the status is non-zero; any other node dying ends it too;
+- ``--compose`` (or the system's ``containers``) places nodes in one process on one executor,
+  as ROS 2 component containers do.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
+from apcs_common.errors import ApcsError
+
+from .system import System, load_system
+
+GRACE_S = 5.0
+EXIT_NODE_FAILED = 1
+EXIT_CONFIGURATION = 2
+
+
+class Process:
+    """One child process and the thread that forwards its output."""
+
+    def __init__(self, label: str, command: list[str], env: dict[str, str], fatal: threading.Event):
+        self.label = label
+        self.fatal_reason: str | None = None
+        self.popen = subprocess.Popen(command, env=env, stdout=subprocess.PIPE,
+                                      stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                      text=True, bufsize=1, start_new_session=True)
+        self._fatal = fatal
+        self._thread = threading.Thread(target=self._forward, daemon=True)
+        self._thread.start()
+
+    def _forward(self) -> None:
+        for line in self.popen.stdout:
+            line = line.rstrip('\n')
+            if is_xmlparser_error(line):
+                self.fatal_reason = ('Fast DDS could not parse its XML profile and would fall '
+                                     'back to its defaults (multicast on every interface)')
+                self._fatal.set()
+            print(f'[{self.label}] {line}', flush=True)
+
+    def signal(self, number: int) -> None:
+        if self.popen.poll() is None:
+            try:
+                os.killpg(self.popen.pid, number)
+            except ProcessLookupError:
+                pass
+
+    def join_output(self) -> None:
+        self._thread.join(timeout=2.0)
+
+
+def resolve_executable(name: str) -> str:
+    """A console script beside this Python (the virtual environment), else on PATH."""
+    beside = Path(sys.executable).parent / name
+    if beside.exists():
+        return str(beside)
+    found = shutil.which(name)
+    if found is None:
+        raise ApcsError(f'executable {name!r} not found beside {sys.executable} nor on PATH '
+                        '(is its package installed? scripts/bootstrap installs them)')
+    return found
+
+
+def choose_domain_id() -> int:
+    """A domain id for this run: 150..229 from the process id (concurrent runs differ)."""
+    return 150 + os.getpid() % 80
+
+
+def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> list[tuple[str, list[str]]]:
+    """(label, command) of every process to start."""
+    containers = dict(system.containers)
+    if compose:
+        containers = {'container': tuple(spec.name for spec in system.nodes)}
+    in_container = {name for members in containers.values() for name in members}
+    commands = []
+    for spec in system.nodes:
+        if spec.name not in in_container:
+            commands.append((spec.name, [resolve_executable(spec.executable),
+                                         *spec.ros_args(system.namespace, extra.get(spec.name))]))
+    for label, members in containers.items():
+        nodes = []
+        for name in members:
+            spec = system.node(name)
+            if not spec.component:
+                raise ApcsError(f'{system.path}: node {name!r} has no component class and '
+                                'cannot be composed')
+            nodes.append({'name': name, 'component': spec.component,
+                          'args': spec.ros_args(system.namespace, extra.get(name))})
+        commands.append((label, [sys.executable, '-m', 'apcs_bringup.container',
+                                 json.dumps(nodes)]))
+    return commands
+
+
+def run_system(system: System, duration: float | None = None, compose: bool = False,
+               domain_id: int | None = None, realtime: bool = False,
+               extra: dict[str, dict] | None = None) -> int:
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain_id if domain_id is not None else
+                               system.domain_id if system.domain_id is not None else
+                               choose_domain_id())
+    ensure_dds_environment(env)
+    env['PYTHONUNBUFFERED'] = '1'
+    env.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')
+    extra = {name: dict(values) for name, values in (extra or {}).items()}
+    dynamics = extra.setdefault('dynamics', {})
+    if duration is not None:
+        dynamics['end_time'] = float(duration)
+    if realtime:
+        dynamics['mode'] = 'realtime'
+    commands = build_commands(system, compose, extra)
+    print(f'[apcs-launch] {system.name}: {len(commands)} processes, ROS_DOMAIN_ID '
+          f'{env["ROS_DOMAIN_ID"]}, DDS profile {env["FASTRTPS_DEFAULT_PROFILES_FILE"]}',
+          flush=True)
+    fatal = threading.Event()
+    stop = threading.Event()
+
+    def on_signal(number, _frame):
+        print(f'[apcs-launch] {signal.Signals(number).name}: stopping every node', flush=True)
+        stop.set()
+
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    processes: list[Process] = []
+    status = 0
+    try:
+        for label, command in commands:
+            processes.append(Process(label, command, env, fatal))
+        dynamics_label = next((label for label, command in commands
+                               if label == 'dynamics' or 'dynamics' in command[-1]), None)
+        while True:
+            if stop.is_set():
+                status = 0
+                break
+            if fatal.is_set():
+                culprit = next(p for p in processes if p.fatal_reason)
+                print(f'[apcs-launch] error: {culprit.label}: {culprit.fatal_reason}', flush=True)
+                status = EXIT_NODE_FAILED
+                break
+            ended = [p for p in processes if p.popen.poll() is not None]
+            if ended:
+                first = ended[0]
+                code = first.popen.returncode
+                if first.label == dynamics_label and code == 0:
+                    print(f'[apcs-launch] {first.label} finished', flush=True)
+                    status = 0
+                else:
+                    print(f'[apcs-launch] error: {first.label} exited with status {code}',
+                          flush=True)
+                    status = EXIT_NODE_FAILED
+                break
+            time.sleep(0.05)
+    finally:
+        shutdown(processes)
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+    return status
+
+
+def shutdown(processes: list[Process]) -> None:
+    """SIGINT every process, then SIGTERM and SIGKILL to those that do not stop in time."""
+    for number in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        alive = [p for p in processes if p.popen.poll() is None]
+        if not alive:
+            break
+        for process in alive:
+            process.signal(number)
+        deadline = time.monotonic() + GRACE_S
+        while time.monotonic() < deadline and any(p.popen.poll() is None for p in alive):
+            time.sleep(0.05)
+    for process in processes:
+        process.join_output()
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='apcs-launch', description=__doc__.split('\n')[0])
+    parser.add_argument('system', help='system description (YAML)')
+    parser.add_argument('--duration', type=float, help='simulated seconds to run')
+    parser.add_argument('--compose', action='store_true',
+                        help='all nodes in one process on one executor')
+    parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID (default: one per run)')
+    parser.add_argument('--realtime', action='store_true', help='pace to the wall clock')
+    parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
+                        help='override a node parameter (repeatable)')
+    args = parser.parse_args(argv)
+    try:
+        system = load_system(args.system)
+        extra: dict[str, dict] = {}
+        for item in args.set:
+            key, _, value = item.partition('=')
+            node, _, param = key.partition('.')
+            if not node or not param or not _:
+                raise ApcsError(f'--set {item!r}: expected NODE.PARAM=VALUE')
+            extra.setdefault(node, {})[param] = value
+        return run_system(system, args.duration, args.compose, args.domain_id, args.realtime,
+                          extra)
+    except ApcsError as exc:
+        print(f'apcs-launch: error: {exc}', file=sys.stderr)
+        return EXIT_CONFIGURATION
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,150 @@
+"""Scenarios: timed commands and disturbances, read from a YAML file (no ROS).
+
+    apcs_scenario: 1
+    name: ets6_disturbance
+    description: ...
+    period: 0.01                       # s, the scenario node's tick
+    events:
+      - {kind: pulse, topic: disturbance/torque, start: 1.0, duration: 0.4,
+         value: [1.0, 0.0, 0.0], unit: N m}
+      - {kind: step, topic: adcs/command, start: 30.0, value: [0.05, 0.0], unit: deg}
+      - {kind: chirp, topic: disturbance/torque, start: 0.0, duration: 200.0,
+         amplitude: [0.0, 0.0, 0.02], unit: N m, f0: 0.05, f1: 3.0}
+
+The value of a topic at time t is the sum of its active events: a step holds its value from
+``start`` on, a pulse between ``start`` and ``start + duration``, a chirp is
+amplitude * sin(2 pi (f0 tau + (f1 - f0) tau^2 / (2 duration))), tau = t - start, a linear
+frequency sweep from f0 to f1 [Hz] over its duration. Angles may be given in deg (converted to
+rad); everything else in SI.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from apcs_common.errors import ConfigurationError
+from apcs_common.lockstep import NS_PER_S
+
+TOPICS = {'disturbance/torque': (3, ('N m',)), 'adcs/command': (2, ('rad', 'deg'))}
+KINDS = ('step', 'pulse', 'chirp')
+
+
+@dataclass(frozen=True)
+class Event:
+    kind: str
+    topic: str
+    start: float
+    duration: float
+    value: np.ndarray        # step/pulse value or chirp amplitude, SI
+    f0: float = 0.0
+    f1: float = 0.0
+
+    def at(self, t: float) -> np.ndarray:
+        tau = t - self.start
+        if tau < 0:
+            return 0.0 * self.value
+        if self.kind == 'step':
+            return self.value
+        if tau >= self.duration:
+            return 0.0 * self.value
+        if self.kind == 'pulse':
+            return self.value
+        phase = 2 * math.pi * (self.f0 * tau + (self.f1 - self.f0) * tau * tau
+                               / (2 * self.duration))
+        return self.value * math.sin(phase)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    period: float
+    events: tuple[Event, ...]
+
+    def value(self, topic: str, t_ns: int) -> np.ndarray:
+        size = TOPICS[topic][0]
+        t = t_ns / NS_PER_S
+        total = np.zeros(size)
+        for event in self.events:
+            if event.topic == topic:
+                total = total + event.at(t)
+        return total
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text(encoding='utf-8'))
+    except FileNotFoundError:
+        raise ConfigurationError(f'{path}: no such scenario file') from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise ConfigurationError(f'{path}: not a valid YAML file: {exc}') from None
+    return parse_scenario(data, path)
+
+
+def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:
+    def fail(where: str, message: str) -> ConfigurationError:
+        return ConfigurationError(f'{path}: {where}: {message}')
+
+    if not isinstance(data, dict):
+        raise fail('(top level)', 'expected a mapping')
+    known = {'apcs_scenario', 'name', 'description', 'period', 'events'}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise fail('(top level)', f'unexpected key(s) {unknown}; expected {sorted(known)}')
+    if data.get('apcs_scenario') != 1:
+        raise fail('apcs_scenario', f'got {data.get("apcs_scenario")!r}, expected 1')
+    period = _number(data.get('period', 0.01), fail, 'period', positive=True)
+    events = []
+    for i, raw in enumerate(data.get('events') or []):
+        where = f'events[{i}]'
+        if not isinstance(raw, dict):
+            raise fail(where, f'expected a mapping, got {raw!r}')
+        allowed = {'kind', 'topic', 'start', 'duration', 'value', 'amplitude', 'unit', 'f0', 'f1'}
+        extra = sorted(set(raw) - allowed)
+        if extra:
+            raise fail(where, f'unexpected key(s) {extra}; expected some of {sorted(allowed)}')
+        kind = raw.get('kind')
+        if kind not in KINDS:
+            raise fail(f'{where}.kind', f'got {kind!r}, expected one of {list(KINDS)}')
+        topic = raw.get('topic')
+        if topic not in TOPICS:
+            raise fail(f'{where}.topic', f'got {topic!r}, expected one of {list(TOPICS)}')
+        size, units = TOPICS[topic]
+        unit = raw.get('unit', units[0])
+        if unit not in units:
+            raise fail(f'{where}.unit', f'got {unit!r}, expected one of {list(units)}')
+        key = 'amplitude' if kind == 'chirp' else 'value'
+        try:
+            value = np.array(raw.get(key), dtype=float)
+        except (TypeError, ValueError):
+            raise fail(f'{where}.{key}', f'{raw.get(key)!r} is not a list of numbers') from None
+        if value.shape != (size,) or not np.all(np.isfinite(value)):
+            raise fail(f'{where}.{key}', f'got {raw.get(key)!r}, expected {size} finite numbers')
+        if unit == 'deg':
+            value = np.radians(value)
+        start = _number(raw.get('start'), fail, f'{where}.start', minimum=0.0)
+        duration = math.inf if kind == 'step' else _number(raw.get('duration'), fail,
+                                                           f'{where}.duration', positive=True)
+        f0 = f1 = 0.0
+        if kind == 'chirp':
+            f0 = _number(raw.get('f0'), fail, f'{where}.f0', minimum=0.0)
+            f1 = _number(raw.get('f1'), fail, f'{where}.f1', positive=True)
+        events.append(Event(kind, topic, start, duration, value, f0, f1))
+    return Scenario(str(data.get('name', Path(str(path)).stem)), str(data.get('description', '')),
+                    period, tuple(events))
+
+
+def _number(value, fail, where, positive=False, minimum=None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise fail(where, f'got {value!r}, expected a finite number')
+    if positive and value <= 0:
+        raise fail(where, f'got {value!r}, expected > 0')
+    if minimum is not None and value < minimum:
+        raise fail(where, f'got {value!r}, expected >= {minimum:g}')
+    return float(value)

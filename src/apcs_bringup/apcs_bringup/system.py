@@ -1,0 +1,143 @@
+"""System descriptions: which nodes make a run, with which parameters (no ROS).
+
+    apcs_system: 1
+    name: ets6
+    description: ...
+    namespace: /apcs
+    domain_id: auto            # or 0..232
+    nodes:
+      - name: dynamics
+        executable: apcs-dynamics                  # console script
+        component: apcs_dynamics.ros.node:DynamicsNode   # class, for composition
+        params_file: ../params/dynamics.yaml       # relative to this file
+        parameters: {plant_file: ../plants/ets6.yaml, end_time: 60.0}
+    containers:                # optional: nodes composed in one process on one executor
+      - name: everything
+        nodes: [dynamics, sensors, acs, adcs, scenario]
+
+Parameters whose name ends in ``_file`` are paths relative to the system file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from apcs_common.errors import ConfigurationError
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    name: str
+    executable: str
+    component: str
+    params_files: tuple[Path, ...]
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+    def ros_args(self, namespace: str, extra: dict[str, Any] | None = None) -> list[str]:
+        """The ``--ros-args`` of this node, as a process or a component."""
+        args = ['--ros-args', '-r', f'__ns:={namespace}', '-r', f'__node:={self.name}',
+                '-p', 'use_sim_time:=true']
+        for path in self.params_files:
+            args += ['--params-file', str(path)]
+        for key, value in {**self.parameters, **(extra or {})}.items():
+            args += ['-p', f'{key}:={_ros_value(value)}']
+        return args
+
+
+@dataclass(frozen=True)
+class System:
+    name: str
+    description: str
+    namespace: str
+    domain_id: int | None           # None: choose one per run
+    nodes: tuple[NodeSpec, ...]
+    containers: dict[str, tuple[str, ...]]
+    path: Path
+
+    def node(self, name: str) -> NodeSpec:
+        for spec in self.nodes:
+            if spec.name == name:
+                return spec
+        raise ConfigurationError(f'{self.path}: no node named {name!r}')
+
+
+def load_system(path: str | Path) -> System:
+    path = Path(path).resolve()
+    try:
+        data = yaml.safe_load(path.read_text(encoding='utf-8'))
+    except FileNotFoundError:
+        raise ConfigurationError(f'{path}: no such system file') from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise ConfigurationError(f'{path}: not a valid YAML file: {exc}') from None
+    if not isinstance(data, dict):
+        raise ConfigurationError(f'{path}: expected a mapping at the top level')
+    known = {'apcs_system', 'name', 'description', 'namespace', 'domain_id', 'nodes',
+             'containers'}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ConfigurationError(f'{path}: unexpected key(s) {unknown}; expected {sorted(known)}')
+    if data.get('apcs_system') != 1:
+        raise ConfigurationError(f'{path}: apcs_system: got {data.get("apcs_system")!r}, '
+                                 'expected 1')
+    base = path.parent
+    nodes = []
+    for i, raw in enumerate(data.get('nodes') or []):
+        where = f'{path}: nodes[{i}]'
+        if not isinstance(raw, dict) or not raw.get('name') or not raw.get('executable'):
+            raise ConfigurationError(f'{where}: expected a mapping with name and executable')
+        extra = sorted(set(raw) - {'name', 'executable', 'component', 'params_file',
+                                   'parameters'})
+        if extra:
+            raise ConfigurationError(f'{where}: unexpected key(s) {extra}')
+        files = raw.get('params_file') or []
+        files = [files] if isinstance(files, str) else list(files)
+        params_files = tuple(_resolve(base, f, f'{where}.params_file') for f in files)
+        parameters = dict(raw.get('parameters') or {})
+        for key, value in parameters.items():
+            if key.endswith('_file') and isinstance(value, str) and value:
+                parameters[key] = str(_resolve(base, value, f'{where}.parameters.{key}'))
+        nodes.append(NodeSpec(raw['name'], raw['executable'], raw.get('component', ''),
+                              params_files, parameters))
+    names = [n.name for n in nodes]
+    if len(set(names)) != len(names) or not nodes:
+        raise ConfigurationError(f'{path}: nodes: expected at least one node, names unique '
+                                 f'(got {names})')
+    containers = {}
+    for raw in data.get('containers') or []:
+        members = tuple(raw.get('nodes') or [])
+        for member in members:
+            if member not in names:
+                raise ConfigurationError(f'{path}: container {raw.get("name")!r} names '
+                                         f'unknown node {member!r}; nodes are {names}')
+        containers[str(raw.get('name'))] = members
+    domain = data.get('domain_id', 'auto')
+    if domain != 'auto' and (not isinstance(domain, int) or not 0 <= domain <= 232):
+        raise ConfigurationError(f'{path}: domain_id: got {domain!r}, expected auto or 0..232')
+    namespace = str(data.get('namespace', '/apcs'))
+    if not namespace.startswith('/'):
+        raise ConfigurationError(f'{path}: namespace {namespace!r} must start with /')
+    return System(str(data.get('name', path.stem)), str(data.get('description', '')), namespace,
+                  None if domain == 'auto' else domain, tuple(nodes), containers, path)
+
+
+def _resolve(base: Path, value: str, where: str) -> Path:
+    resolved = (base / value).resolve()
+    if not resolved.exists():
+        raise ConfigurationError(f'{where}: {value!r} does not exist (looked for {resolved})')
+    return resolved
+
+
+def _ros_value(value: Any) -> str:
+    """A value as ROS 2 command-line YAML (``-p name:=value``)."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return '[' + ', '.join(_ros_value(v) if not isinstance(v, str) else f"'{v}'"
+                               for v in value) + ']'
+    return str(value)

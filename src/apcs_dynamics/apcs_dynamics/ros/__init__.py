@@ -1,0 +1,1 @@
+"""ROS 2 adapter of the dynamics core: the dynamics node."""

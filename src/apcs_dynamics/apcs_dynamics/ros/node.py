@@ -1,0 +1,253 @@
+"""The dynamics node: integrates the plant, owns simulation time, publishes /clock and truth.
+
+Lock-step (docs/LOCKSTEP.md section 4): before integrating the step that starts at t it waits
+for the message stamped t of every required input due at t; real-time mode paces against the
+wall clock and never waits. See README "dynamics node" for the I/O and parameter tables.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+from apcs_common.lockstep import format_time, period_ns, seconds_to_ns
+from apcs_common.ros.convert import (diagnostic_array, joint_values, stamp_ns, time_msg,
+                                     vector3_array)
+from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
+from apcs_common.ros.runner import run_node
+
+from ..errors import ApcsError, ModelError
+from ..plant import Plant
+from ..schedule import InputSchedule, RequiredInput
+from ..simulator import Simulator
+
+EXIT_STOPPED = 3
+COMMANDS = {  # topic -> (message type, plant input)
+    'acs/torque': (Vector3Stamped, 'T_ctrl'),
+    'adcs/torque': (JointState, 'T_AS'),
+    'disturbance/torque': (Vector3Stamped, 'T_dist'),
+}
+TRUTH = ('attitude', 'rate', 'apm', 'beam', 'modes')
+
+
+class DynamicsNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__('dynamics', **kwargs)
+        p = self._declare
+        plant_file = p('plant_file', '', 'plant file (YAML, docs/PLANT_FILE.md)', '')
+        step = period_ns(p('step', 0.001, 'integration step', 's'), name='step')
+        integrator = p('integrator', 'zoh', "'zoh' (linear, exact) or 'rk4' (nonlinear)", '')
+        self._mode = p('mode', 'lockstep', "'lockstep' or 'realtime'", '')
+        self._factor = p('realtime_factor', 1.0, 'simulated seconds per wall second', '')
+        end = p('end_time', -1.0, 'stop after this simulated time (< 0: never)', 's')
+        topics = p('input_topics', ['acs/torque', 'adcs/torque', 'disturbance/torque'],
+                   'required command inputs (lock-step waits for them)', '')
+        periods = p('input_periods', [0.1, 0.01, 0.01], 'period of each required input', 's')
+        limits = p('input_limits', [10.0, 1.0, 100.0], 'largest |value| of each input', 'N m')
+        self._timeout = p('input_timeout', 5.0, 'wall-clock wait for a due input', 's')
+        self._startup_timeout = p('startup_timeout', 60.0, 'wall-clock wait at t = 0', 's')
+        self._on_timeout = p('on_timeout', 'hold', "'hold' (last value) or 'stop'", '')
+        truth_periods = {name: p(f'truth.{name}_period', 0.01, f'period of truth/{name}', 's')
+                         for name in TRUTH}
+        if self._mode not in ('lockstep', 'realtime'):
+            raise ModelError(f"mode {self._mode!r} unknown; expected 'lockstep' or 'realtime'")
+        if self._on_timeout not in ('hold', 'stop'):
+            raise ModelError(f"on_timeout {self._on_timeout!r}; expected 'hold' or 'stop'")
+        if not (len(topics) == len(periods) == len(limits)):
+            raise ModelError('input_topics, input_periods and input_limits need one entry each')
+        unknown = sorted(set(topics) - set(COMMANDS))
+        if unknown:
+            raise ModelError(f'input_topics {unknown} unknown; expected some of {list(COMMANDS)}')
+        if not plant_file:
+            raise ModelError('parameter plant_file is empty; expected a plant file path')
+        self._sim = Simulator(Plant.from_file(plant_file), step, integrator)
+        self._end = seconds_to_ns(end, 'end_time') if end >= 0 else math.inf
+        self._limits = dict(zip(topics, limits))
+        self._schedule = InputSchedule([
+            RequiredInput(topic, period_ns(period, step, f'input period of {topic}'), limit)
+            for topic, period, limit in zip(topics, periods, limits)])
+        self._truth_periods = {name: period_ns(value, step, f'truth.{name}_period')
+                               for name, value in truth_periods.items()}
+        if not self._sim.drive_axes:
+            self._truth_periods.pop('apm')
+        self._latest: dict[str, np.ndarray] = {}
+        self._problems: list[tuple] = []
+        self.exit_code: int | None = None
+
+        pub = self.create_publisher
+        self._clock_pub = pub(ClockMsg, '/clock', LOCKSTEP_QOS)
+        self._diag_pub = pub(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
+        self._truth_pubs = {
+            'attitude': pub(QuaternionStamped, 'truth/attitude', LOCKSTEP_QOS),
+            'rate': pub(Vector3Stamped, 'truth/rate', LOCKSTEP_QOS),
+            'apm': pub(JointState, 'truth/apm', LOCKSTEP_QOS),
+            'beam': pub(Vector3Stamped, 'truth/beam', LOCKSTEP_QOS),
+            'modes': pub(Float64MultiArray, 'truth/modes', LOCKSTEP_QOS)}
+        self._mode_layout = [MultiArrayDimension(label=name, size=1, stride=1)
+                             for name in self._sim.mode_names]
+        for topic, (kind, _) in COMMANDS.items():
+            self.create_subscription(kind, topic, lambda msg, t=topic: self._on_command(t, msg),
+                                     LOCKSTEP_QOS)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._wall0 = time.monotonic()
+        if self._mode == 'lockstep':
+            self.create_timer(0.05, self._on_watchdog, clock=steady)
+        else:
+            self.create_timer(0.002, self._on_realtime, clock=steady)
+        self._diagnose('OK', 'started', f'{self._mode}, plant {self._sim.plant.params.name}, '
+                       f'step {step * 1e-9:g} s, integrator {integrator}')
+        self._publish_truth()
+        if self._mode == 'lockstep':
+            self._advance()
+
+    def _declare(self, name, default, description, unit):
+        text = f'{description} [{unit}]' if unit else description
+        return self.declare_parameter(name, default, ParameterDescriptor(description=text)).value
+
+    # -- inputs ------------------------------------------------------------------------------
+    def _on_command(self, topic: str, msg) -> None:
+        stamp = stamp_ns(msg.header)
+        if self._mode == 'realtime' or topic not in self._schedule.inputs:
+            self._apply(topic, msg, stamp)
+            return
+        problem = self._schedule.offer(topic, stamp, msg, self._sim.t_ns)
+        if problem:
+            self._diagnose('ERROR', topic, f'rejected {self._name(topic)}: {problem}')
+        self._advance()
+
+    def _apply(self, topic: str, msg, stamp: int) -> None:
+        """Validate and apply one command; a bad one is reported and not integrated."""
+        _, plant_input = COMMANDS[topic]
+        try:
+            if topic == 'adcs/torque':
+                values = joint_values(msg, 'effort', self._sim.drive_axes)
+            else:
+                values = vector3_array(msg)
+            values = self._sim.check_input(plant_input, values, self._limits.get(topic, math.inf))
+        except (ModelError, ValueError) as exc:
+            self._diagnose('ERROR', topic, f'rejected {self._name(topic)} stamped '
+                           f'{format_time(stamp)}: {exc}; keeping the last valid value')
+            return
+        self._sim.set_input(plant_input, values)
+
+    # -- lock-step ---------------------------------------------------------------------------
+    def _advance(self) -> None:
+        sim = self._sim
+        while self.exit_code is None:
+            t = sim.t_ns
+            if t >= self._end:
+                self._finish()
+                return
+            if self._schedule.missing(t):
+                return                      # wait: a callback or the watchdog calls again
+            for topic, msg in self._schedule.take(t).items():
+                self._apply(topic, msg, t)
+            self._integrate_to(min(self._schedule.next_due(t), self._next_truth(t), self._end))
+
+    def _integrate_to(self, target: int) -> None:
+        sim = self._sim
+        while sim.t_ns < target:
+            next_truth = self._next_truth(sim.t_ns)
+            stop = min(target, next_truth)
+            try:
+                sim.advance((stop - sim.t_ns) // sim.step_ns)
+            except ModelError as exc:
+                self._diagnose('ERROR', 'plant', str(exc))
+                self.exit_code = EXIT_STOPPED
+                return
+            self._publish_truth()
+
+    def _next_truth(self, t: int) -> int:
+        return min((t // period + 1) * period for period in self._truth_periods.values())
+
+    def _on_watchdog(self) -> None:
+        t = self._sim.t_ns
+        timeout = self._startup_timeout if t == 0 else self._timeout
+        for inp in self._schedule.overdue(t, time.monotonic(), timeout):
+            self._diagnose('ERROR', inp.topic,
+                           f'no message on {self._name(inp.topic)} stamped {format_time(t)} '
+                           f'within {timeout:g} s (wall); {self._on_timeout}')
+            if self._on_timeout == 'stop':
+                self.exit_code = EXIT_STOPPED
+                return
+            inp.lost = True
+        self._advance()
+
+    def _on_realtime(self) -> None:
+        target = seconds_to_ns(self._factor * (time.monotonic() - self._wall0))
+        step = self._sim.step_ns
+        target = min(target - target % step, self._end)
+        if target > self._sim.t_ns:
+            self._integrate_to(target)
+        if self._sim.t_ns >= self._end:
+            self._finish()
+
+    def _finish(self) -> None:
+        self._diagnose('OK', 'finished', f'end_time {format_time(self._sim.t_ns)} reached')
+        self.exit_code = 0
+
+    # -- outputs -----------------------------------------------------------------------------
+    def _publish_truth(self) -> None:
+        t = self._sim.t_ns
+        due = [name for name, period in self._truth_periods.items() if t % period == 0]
+        if not due:
+            return
+        truth = self._sim.truth()
+        stamp = time_msg(t)
+        self._clock_pub.publish(ClockMsg(clock=stamp))
+        for name in due:
+            self._truth_pubs[name].publish(self._truth_message(name, truth, stamp))
+
+    def _truth_message(self, name, truth, stamp):
+        if name == 'attitude':
+            msg = QuaternionStamped()
+            msg.header.frame_id = 'reference'
+            q = msg.quaternion
+            q.x, q.y, q.z, q.w = (float(v) for v in truth.attitude)
+        elif name in ('rate', 'beam'):
+            msg = Vector3Stamped()
+            msg.header.frame_id = 'body' if name == 'rate' else 'beam'
+            values = truth.rate if name == 'rate' else (*truth.beam, 0.0)
+            msg.vector.x, msg.vector.y, msg.vector.z = (float(v) for v in values)
+        elif name == 'apm':
+            msg = JointState()
+            msg.name = list(self._sim.drive_axes)
+            msg.position = [float(v) for v in truth.apm_angle]
+            msg.velocity = [float(v) for v in truth.apm_rate]
+        else:
+            msg = Float64MultiArray()
+            msg.layout.dim = self._mode_layout
+            msg.data = [float(v) for v in truth.modes]
+            return msg
+        msg.header.stamp = stamp
+        return msg
+
+    def _diagnose(self, level: str, name: str, message: str) -> None:
+        if level == 'ERROR':
+            self.get_logger().error(message)
+        else:
+            self.get_logger().info(message)
+        self._diag_pub.publish(diagnostic_array(self._sim.t_ns if hasattr(self, '_sim') else 0,
+                                                self.get_name(), [(level, name, message, {})]))
+
+    def _name(self, topic: str) -> str:
+        namespace = self.get_namespace().rstrip('/')
+        return f'{namespace}/{topic}'
+
+
+def main(args=None) -> int:
+    return run_node(DynamicsNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
