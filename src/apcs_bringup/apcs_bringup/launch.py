@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import shutil
@@ -29,7 +30,7 @@ from pathlib import Path
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
 from apcs_common.errors import ApcsError
 
-from .system import System, load_system
+from .system import NodeSpec, System, load_system
 
 GRACE_S = 5.0
 EXIT_NODE_FAILED = 1
@@ -67,6 +68,19 @@ class Process:
 
     def join_output(self) -> None:
         self._thread.join(timeout=2.0)
+
+
+def with_recorder(system: System, output: Path, storage: str) -> System:
+    """The system with a recorder node writing to ``output``."""
+    recorder = NodeSpec('recorder', 'apcs-record', 'apcs_bags.ros.recorder_node:RecorderNode',
+                        (), {'output': str(output), 'storage': storage})
+    nodes = []
+    for spec in system.nodes:
+        if spec.name == 'dynamics':   # the run does not start before the recorder listens
+            spec = dataclasses.replace(spec, parameters={**spec.parameters,
+                                                         'wait_for_nodes': ['recorder']})
+        nodes.append(spec)
+    return dataclasses.replace(system, nodes=(recorder, *nodes))
 
 
 def resolve_executable(name: str) -> str:
@@ -198,6 +212,9 @@ def main(argv: list[str] | None = None) -> int:
                         help='all nodes in one process on one executor')
     parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID (default: one per run)')
     parser.add_argument('--realtime', action='store_true', help='pace to the wall clock')
+    parser.add_argument('--record', metavar='DIR', help='record every topic to this bag folder')
+    parser.add_argument('--storage', default='mcap', choices=('mcap', 'sqlite3'),
+                        help='bag storage (with --record)')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
                         help='override a node parameter (repeatable)')
     args = parser.parse_args(argv)
@@ -210,6 +227,8 @@ def main(argv: list[str] | None = None) -> int:
             if not node or not param or not _:
                 raise ApcsError(f'--set {item!r}: expected NODE.PARAM=VALUE')
             extra.setdefault(node, {})[param] = value
+        if args.record:
+            system = with_recorder(system, Path(args.record).resolve(), args.storage)
         return run_system(system, args.duration, args.compose, args.domain_id, args.realtime,
                           extra)
     except ApcsError as exc:

@@ -14,6 +14,7 @@ import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
@@ -57,6 +58,11 @@ class DynamicsNode(Node):
         self._timeout = p('input_timeout', 5.0, 'wall-clock wait for a due input', 's')
         self._startup_timeout = p('startup_timeout', 60.0, 'wall-clock wait at t = 0', 's')
         self._on_timeout = p('on_timeout', 'hold', "'hold' (last value) or 'stop'", '')
+        observers = self.declare_parameter(
+            'wait_for_nodes', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+                description='nodes (e.g. the recorder) that must subscribe to every truth topic '
+                'before t = 0 is left')).value
+        self._observers = [name for name in (observers or []) if name]
         truth_periods = {name: p(f'truth.{name}_period', 0.01, f'period of truth/{name}', 's')
                          for name in TRUTH}
         if self._mode not in ('lockstep', 'realtime'):
@@ -148,7 +154,7 @@ class DynamicsNode(Node):
             if t >= self._end:
                 self._finish()
                 return
-            if self._schedule.missing(t):
+            if self._schedule.missing(t) or (t == 0 and not self._observers_ready()):
                 return                      # wait: a callback or the watchdog calls again
             for topic, msg in self._schedule.take(t).items():
                 self._apply(topic, msg, t)
@@ -167,12 +173,29 @@ class DynamicsNode(Node):
                 return
             self._publish_truth()
 
+    def _observers_ready(self) -> bool:
+        """True once every node of wait_for_nodes subscribes to every truth topic."""
+        if not self._observers:
+            return True
+        for name in self._truth_periods:
+            topic = self._truth_pubs[name].topic_name
+            subscribers = {info.node_name for info in self.get_subscriptions_info_by_topic(topic)}
+            if not set(self._observers) <= subscribers:
+                return False
+        self._observers = []
+        return True
+
     def _next_truth(self, t: int) -> int:
         return min((t // period + 1) * period for period in self._truth_periods.values())
 
     def _on_watchdog(self) -> None:
         t = self._sim.t_ns
         timeout = self._startup_timeout if t == 0 else self._timeout
+        if t == 0 and self._observers and time.monotonic() - self._wall0 > timeout:
+            self._diagnose('ERROR', 'observers', f'nodes {self._observers} did not subscribe to '
+                           f'the truth topics within {timeout:g} s (wall); stopping')
+            self.exit_code = EXIT_STOPPED
+            return
         for inp in self._schedule.overdue(t, time.monotonic(), timeout):
             self._diagnose('ERROR', inp.topic,
                            f'no message on {self._name(inp.topic)} stamped {format_time(t)} '

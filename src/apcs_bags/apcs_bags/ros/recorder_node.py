@@ -1,0 +1,69 @@
+"""The recorder node: writes every contract topic to a rosbag2 bag (MCAP by default).
+
+Messages are taken serialised (raw) and written unchanged; the bag timestamp is the message's
+header stamp (simulation time), or the latest /clock for messages without a header
+(truth/modes). The bag is closed on every exit path: end of run, Ctrl-C, SIGTERM.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile
+
+from apcs_common.errors import ConfigurationError
+from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
+from apcs_common.ros.runner import run_node
+
+from ..bag import BagWriter, header_stamp
+from ..topics import CONTRACT_TOPICS, HEADERLESS, absolute
+
+# the lock-step QoS with a deep reader history, so that a burst is queued, not dropped
+RECORDER_QOS = QoSProfile(reliability=LOCKSTEP_QOS.reliability, durability=LOCKSTEP_QOS.durability,
+                          history=HistoryPolicy.KEEP_LAST, depth=10000)
+
+
+class RecorderNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__('recorder', **kwargs)
+        output = self.declare_parameter('output', '', ParameterDescriptor(
+            description='bag folder to create')).value
+        storage = self.declare_parameter('storage', 'mcap', ParameterDescriptor(
+            description="'mcap' or 'sqlite3'")).value
+        if not output:
+            raise ConfigurationError('parameter output is empty; expected a bag folder path')
+        self._bag = BagWriter(output, storage)
+        self._clock = 0
+        namespace = self.get_namespace()
+        for topic, msgtype in CONTRACT_TOPICS.items():
+            name = absolute(topic, namespace)
+            self._bag.add_topic(name, msgtype)
+            qos = DIAGNOSTICS_QOS if topic == '/diagnostics' else RECORDER_QOS
+            package, _, name_ = msgtype.partition('/msg/')
+            kind = getattr(importlib.import_module(f'{package}.msg'), name_)
+            self.create_subscription(
+                kind, name, lambda data, n=name, h=msgtype in HEADERLESS: self._on(n, data, h),
+                qos, raw=True)
+        self.get_logger().info(f'recording {len(CONTRACT_TOPICS)} topics to {output} ({storage})')
+
+    def _on(self, topic: str, data: bytes, headerless: bool) -> None:
+        stamp = self._clock if headerless else header_stamp(data)
+        if topic == '/clock':
+            self._clock = stamp
+        self._bag.write(topic, stamp, data)
+
+    def destroy_node(self):
+        self._bag.close()
+        counts = ', '.join(f'{t} {n}' for t, n in sorted(self._bag.counts.items()))
+        print(f'closed {self._bag.path}: {counts}', flush=True)   # rosout may be gone
+        return super().destroy_node()
+
+
+def main(args=None) -> int:
+    return run_node(RecorderNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

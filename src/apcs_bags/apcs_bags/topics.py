@@ -1,0 +1,26 @@
+"""The topics of the contract (INTERFACES.md) and their message types, for recording."""
+
+CONTRACT_TOPICS = {   # relative to the namespace unless absolute
+    '/clock': 'rosgraph_msgs/msg/Clock',
+    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+    'truth/attitude': 'geometry_msgs/msg/QuaternionStamped',
+    'truth/rate': 'geometry_msgs/msg/Vector3Stamped',
+    'truth/apm': 'sensor_msgs/msg/JointState',
+    'truth/beam': 'geometry_msgs/msg/Vector3Stamped',
+    'truth/modes': 'std_msgs/msg/Float64MultiArray',
+    'sensors/attitude': 'geometry_msgs/msg/Vector3Stamped',
+    'sensors/gyro': 'sensor_msgs/msg/Imu',
+    'sensors/rf': 'geometry_msgs/msg/Vector3Stamped',
+    'sensors/apm': 'sensor_msgs/msg/JointState',
+    'acs/torque': 'geometry_msgs/msg/Vector3Stamped',
+    'adcs/torque': 'sensor_msgs/msg/JointState',
+    'adcs/command': 'geometry_msgs/msg/Vector3Stamped',
+    'disturbance/torque': 'geometry_msgs/msg/Vector3Stamped',
+}
+HEADERLESS = {'std_msgs/msg/Float64MultiArray'}
+
+
+def absolute(topic: str, namespace: str) -> str:
+    if topic.startswith('/'):
+        return topic
+    return f'{namespace.rstrip("/")}/{topic}'
