@@ -44,16 +44,19 @@ class Event:
     f0: float = 0.0
     f1: float = 0.0
 
-    def at(self, t: float) -> np.ndarray:
-        tau = t - self.start
-        if tau < 0:
+    def at(self, t_ns: int) -> np.ndarray:
+        """Value at t [ns]; times are compared as integer nanoseconds, so a 0.4 s pulse is
+        active on exactly 0.4 s worth of ticks."""
+        start = round(self.start * NS_PER_S)
+        if t_ns < start:
             return 0.0 * self.value
         if self.kind == 'step':
             return self.value
-        if tau >= self.duration:
+        if t_ns >= start + round(self.duration * NS_PER_S):
             return 0.0 * self.value
         if self.kind == 'pulse':
             return self.value
+        tau = (t_ns - start) / NS_PER_S
         phase = 2 * math.pi * (self.f0 * tau + (self.f1 - self.f0) * tau * tau
                                / (2 * self.duration))
         return self.value * math.sin(phase)
@@ -67,12 +70,10 @@ class Scenario:
     events: tuple[Event, ...]
 
     def value(self, topic: str, t_ns: int) -> np.ndarray:
-        size = TOPICS[topic][0]
-        t = t_ns / NS_PER_S
-        total = np.zeros(size)
+        total = np.zeros(TOPICS[topic][0])
         for event in self.events:
             if event.topic == topic:
-                total = total + event.at(t)
+                total = total + event.at(t_ns)
         return total
 
 
