@@ -7,8 +7,10 @@
 - their output is forwarded line by line, prefixed with the node's name; a Fast DDS
   "XMLPARSER Error" line is fatal (the profile was ignored);
 - Ctrl-C or SIGTERM stops them all (SIGINT, then SIGTERM, then SIGKILL after grace periods);
-- the run ends when the dynamics exits: status 0 when it finished (end_time reached), else the
-  failing node is named and the status is non-zero; any other node dying ends it too;
+- the run ends when the dynamics exits: status 0 when it finished (end_time reached) and no
+  node died, else the failing node is named and the status is non-zero. Another node dying
+  ends the run at once (``on_node_exit: stop``, the default) or is reported and left to the
+  dynamics' timeout rule (``on_node_exit: continue``; the status is still non-zero);
 - ``--compose`` (or the system's ``containers``) places nodes in one process on one executor,
   as ROS 2 component containers do.
 """
@@ -35,6 +37,10 @@ from .system import NodeSpec, System, load_system
 GRACE_S = 5.0
 EXIT_NODE_FAILED = 1
 EXIT_CONFIGURATION = 2
+
+
+class _RunOver(Exception):
+    """The run has ended (the dynamics exited, or a node died and the system says stop)."""
 
 
 class Process:
@@ -86,6 +92,8 @@ def with_recorder(system: System, output: Path, storage: str) -> System:
 def resolve_executable(name: str) -> str:
     """A console script beside this Python (the virtual environment), else on PATH."""
     beside = Path(sys.executable).parent / name
+    if Path(name).is_absolute():
+        return name
     if beside.exists():
         return str(beside)
     found = shutil.which(name)
@@ -109,7 +117,7 @@ def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> lis
     commands = []
     for spec in system.nodes:
         if spec.name not in in_container:
-            commands.append((spec.name, [resolve_executable(spec.executable),
+            commands.append((spec.name, [resolve_executable(spec.executable), *spec.args,
                                          *spec.ros_args(system.namespace, extra.get(spec.name))]))
     for label, members in containers.items():
         nodes = []
@@ -160,6 +168,7 @@ def run_system(system: System, duration: float | None = None, compose: bool = Fa
             processes.append(Process(label, command, env, fatal))
         dynamics_label = next((label for label, command in commands
                                if label == 'dynamics' or 'dynamics' in command[-1]), None)
+        dead: list[Process] = []
         while True:
             if stop.is_set():
                 status = 0
@@ -169,19 +178,25 @@ def run_system(system: System, duration: float | None = None, compose: bool = Fa
                 print(f'[apcs-launch] error: {culprit.label}: {culprit.fatal_reason}', flush=True)
                 status = EXIT_NODE_FAILED
                 break
-            ended = [p for p in processes if p.popen.poll() is not None]
-            if ended:
-                first = ended[0]
-                code = first.popen.returncode
-                if first.label == dynamics_label and code == 0:
-                    print(f'[apcs-launch] {first.label} finished', flush=True)
-                    status = 0
-                else:
-                    print(f'[apcs-launch] error: {first.label} exited with status {code}',
-                          flush=True)
+            for process in processes:
+                if process.popen.poll() is None or process in dead:
+                    continue
+                code = process.popen.returncode
+                if process.label == dynamics_label:
+                    finished = code == 0
+                    print(f'[apcs-launch] {process.label} '
+                          + ('finished' if finished else f'exited with status {code}'), flush=True)
+                    status = 0 if finished and not dead else EXIT_NODE_FAILED
+                    raise _RunOver
+                print(f'[apcs-launch] error: {process.label} exited with status {code}',
+                      flush=True)
+                dead.append(process)
+                if system.on_node_exit == 'stop':
                     status = EXIT_NODE_FAILED
-                break
+                    raise _RunOver
             time.sleep(0.05)
+    except _RunOver:
+        pass
     finally:
         shutdown(processes)
         for number, handler in previous.items():

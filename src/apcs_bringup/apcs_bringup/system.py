@@ -7,10 +7,12 @@
     domain_id: auto            # or 0..232
     nodes:
       - name: dynamics
-        executable: apcs-dynamics                  # console script
+        executable: apcs-dynamics                  # console script (or a path)
+        args: []                                   # arguments before --ros-args
         component: apcs_dynamics.ros.node:DynamicsNode   # class, for composition
         params_file: ../params/dynamics.yaml       # relative to this file
         parameters: {plant_file: ../plants/ets6.yaml, end_time: 60.0}
+    on_node_exit: stop         # or continue: a node that dies is reported, the run goes on
     containers:                # optional: nodes composed in one process on one executor
       - name: everything
         nodes: [dynamics, sensors, acs, adcs, scenario]
@@ -36,6 +38,7 @@ class NodeSpec:
     component: str
     params_files: tuple[Path, ...]
     parameters: dict[str, Any] = field(default_factory=dict)
+    args: tuple[str, ...] = ()        # command-line arguments before --ros-args
 
     def ros_args(self, namespace: str, extra: dict[str, Any] | None = None) -> list[str]:
         """The ``--ros-args`` of this node, as a process or a component."""
@@ -57,6 +60,7 @@ class System:
     nodes: tuple[NodeSpec, ...]
     containers: dict[str, tuple[str, ...]]
     path: Path
+    on_node_exit: str = 'stop'
 
     def node(self, name: str) -> NodeSpec:
         for spec in self.nodes:
@@ -76,7 +80,7 @@ def load_system(path: str | Path) -> System:
     if not isinstance(data, dict):
         raise ConfigurationError(f'{path}: expected a mapping at the top level')
     known = {'apcs_system', 'name', 'description', 'namespace', 'domain_id', 'nodes',
-             'containers'}
+             'containers', 'on_node_exit'}
     unknown = sorted(set(data) - known)
     if unknown:
         raise ConfigurationError(f'{path}: unexpected key(s) {unknown}; expected {sorted(known)}')
@@ -90,7 +94,7 @@ def load_system(path: str | Path) -> System:
         if not isinstance(raw, dict) or not raw.get('name') or not raw.get('executable'):
             raise ConfigurationError(f'{where}: expected a mapping with name and executable')
         extra = sorted(set(raw) - {'name', 'executable', 'component', 'params_file',
-                                   'parameters'})
+                                   'parameters', 'args'})
         if extra:
             raise ConfigurationError(f'{where}: unexpected key(s) {extra}')
         files = raw.get('params_file') or []
@@ -101,7 +105,8 @@ def load_system(path: str | Path) -> System:
             if key.endswith('_file') and isinstance(value, str) and value:
                 parameters[key] = str(_resolve(base, value, f'{where}.parameters.{key}'))
         nodes.append(NodeSpec(raw['name'], raw['executable'], raw.get('component', ''),
-                              params_files, parameters))
+                              params_files, parameters,
+                              tuple(str(a) for a in raw.get('args') or ())))
     names = [n.name for n in nodes]
     if len(set(names)) != len(names) or not nodes:
         raise ConfigurationError(f'{path}: nodes: expected at least one node, names unique '
@@ -120,8 +125,13 @@ def load_system(path: str | Path) -> System:
     namespace = str(data.get('namespace', '/apcs'))
     if not namespace.startswith('/'):
         raise ConfigurationError(f'{path}: namespace {namespace!r} must start with /')
+    on_node_exit = data.get('on_node_exit', 'stop')
+    if on_node_exit not in ('stop', 'continue'):
+        raise ConfigurationError(f"{path}: on_node_exit: got {on_node_exit!r}, expected 'stop' "
+                                 "or 'continue'")
     return System(str(data.get('name', path.stem)), str(data.get('description', '')), namespace,
-                  None if domain == 'auto' else domain, tuple(nodes), containers, path)
+                  None if domain == 'auto' else domain, tuple(nodes), containers, path,
+                  on_node_exit)
 
 
 def _resolve(base: Path, value: str, where: str) -> Path:

@@ -1,0 +1,135 @@
+"""The dynamics node on real topics with a controller written from docs/LOCKSTEP.md alone:
+lock-step, missing and dead controllers, bad commands."""
+
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from apcs_dynamics.plant import Plant
+from apcs_dynamics.simulator import Simulator
+from launching import REPO, dynamics_node, launch, read_bag, write_system
+
+# A controller written from docs/LOCKSTEP.md alone: RELIABLE + TRANSIENT_LOCAL, depth 100;
+# at each tick of its period, once the message stamped t has arrived on its input, publish one
+# command stamped t. Its input here is truth/rate (any topic works); it commands a constant
+# torque about z, with faults on request: NaN or out-of-range values at given ticks, dying.
+CONTROLLER = textwrap.dedent('''
+    import math, sys
+    import rclpy
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy
+    from geometry_msgs.msg import Vector3Stamped
+
+    period, torque, nan_at, huge_at, die_after = (float(a) for a in sys.argv[1:6])
+    qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                     history=HistoryPolicy.KEEP_LAST, depth=100)
+    rclpy.init()
+    node = Node('acs', namespace='/apcs')
+    pub = node.create_publisher(Vector3Stamped, 'acs/torque', qos)
+    period_ns = round(period * 1e9)
+    state = {'next': 0}
+
+    def on_rate(msg):
+        t = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        if t != state['next']:
+            return                      # between ticks, or already answered
+        if t > die_after * 1e9:
+            raise SystemExit(0)
+        out = Vector3Stamped()
+        out.header.stamp = msg.header.stamp
+        out.header.frame_id = 'body'
+        value = torque
+        if abs(t - nan_at * 1e9) < 1: value = math.nan
+        if abs(t - huge_at * 1e9) < 1: value = 1.0e6
+        out.vector.z = value
+        pub.publish(out)
+        state['next'] = t + period_ns
+
+    node.create_subscription(Vector3Stamped, 'truth/rate', on_rate, qos)
+    try:
+        rclpy.spin(node)
+    except (SystemExit, KeyboardInterrupt):
+        pass
+''')
+
+
+def controller_node(tmp_path, period=0.1, torque=0.01, nan_at=-1.0, huge_at=-1.0,
+                    die_after=1e9):
+    script = tmp_path / 'controller.py'
+    script.write_text(CONTROLLER)
+    return {'name': 'acs', 'executable': sys.executable, 'parameters': {},
+            'args': [str(script), *(str(v) for v in (period, torque, nan_at, huge_at, die_after))]}
+
+
+def acs_system(tmp_path, controller=True, on_node_exit='stop', **dynamics):
+    nodes = [dynamics_node('apparatus1.yaml', input_topics=['acs/torque'], input_periods=[0.1],
+                           input_limits=[5.0], **dynamics)]
+    if controller:
+        nodes.append(controller if isinstance(controller, dict) else controller_node(tmp_path))
+    return write_system(tmp_path / 'system.yaml', nodes, on_node_exit=on_node_exit)
+
+
+def expected_rates(torque_z, duration):
+    """The same plant and constant torque integrated by the core alone, every 10 ms."""
+    sim = Simulator(Plant.from_file(REPO / 'ros2_ws/config/plants/apparatus1.yaml'), 1_000_000)
+    sim.set_input('T_ctrl', np.array([0.0, 0.0, torque_z]))
+    rates = [sim.truth().rate[2]]
+    for _ in range(int(round(duration / 0.01))):
+        sim.advance(10)
+        rates.append(sim.truth().rate[2])
+    return np.array(rates)
+
+
+def rates_of(bag):
+    return np.array([msg.vector.z for _, msg in bag['/apcs/truth/rate']])
+
+
+def test_lockstep_run_matches_the_core_bit_for_bit(tmp_path):
+    run = launch(acs_system(tmp_path), '--duration', '2', record=tmp_path / 'bag')
+    assert run.returncode == 0, run.output
+    bag = read_bag(run.bag)
+    stamps = [t for t, _ in bag['/apcs/truth/rate']]
+    assert stamps == [k * 10_000_000 for k in range(201)]
+    np.testing.assert_array_equal(rates_of(bag), expected_rates(0.01, 2.0))
+    assert [t for t, _ in bag['/apcs/acs/torque']] == [k * 100_000_000 for k in range(21)]
+
+
+def test_a_controller_that_never_starts_is_reported_and_the_run_stops(tmp_path):
+    system = acs_system(tmp_path, controller=False, on_timeout='stop', startup_timeout=2.0)
+    run = launch(system, '--duration', '2', timeout=60)
+    assert run.returncode != 0
+    assert 'no message on /apcs/acs/torque stamped 0.000000 s within 2 s' in run.output
+    assert 'dynamics exited with status 3' in run.output
+
+
+def test_a_controller_that_dies_is_reported_within_its_timeout_and_the_run_holds(tmp_path):
+    controller = controller_node(tmp_path, die_after=0.95)
+    system = acs_system(tmp_path, controller=controller, on_node_exit='continue',
+                        on_timeout='hold', input_timeout=1.0)
+    run = launch(system, '--duration', '2', record=tmp_path / 'bag', timeout=90)
+    assert 'acs exited with status 0' in run.output
+    assert 'no message on /apcs/acs/torque stamped 1.000000 s within 1 s (wall); hold' \
+        in run.output
+    assert run.returncode != 0                  # a node died, even though the run completed
+    bag = read_bag(run.bag)
+    # the last command (0.01 N m) was held: the truth is that of a constant torque
+    np.testing.assert_array_equal(rates_of(bag), expected_rates(0.01, 2.0))
+    errors = [status.message for _, msg in bag['/diagnostics'] for status in msg.status
+              if status.level == 2]
+    assert any('/apcs/acs/torque' in text for text in errors)
+
+
+@pytest.mark.parametrize('fault, text', [('nan_at', 'is not finite'),
+                                         ('huge_at', 'exceeds the limit 5')])
+def test_nan_and_out_of_range_commands_are_rejected_reported_and_not_integrated(tmp_path, fault,
+                                                                                text):
+    controller = controller_node(tmp_path, **{fault: 0.5})
+    run = launch(acs_system(tmp_path, controller=controller), '--duration', '1',
+                 record=tmp_path / 'bag')
+    assert run.returncode == 0, run.output
+    assert f'rejected /apcs/acs/torque stamped 0.500000 s' in run.output and text in run.output
+    bag = read_bag(run.bag)
+    np.testing.assert_array_equal(rates_of(bag), expected_rates(0.01, 1.0))
