@@ -89,6 +89,17 @@ def with_recorder(system: System, output: Path, storage: str) -> System:
     return dataclasses.replace(system, nodes=(recorder, *nodes))
 
 
+def only(system: System, names: list[str]) -> System:
+    """The system reduced to the named nodes (the recorder, if added, stays)."""
+    for name in names:
+        system.node(name)
+    keep = tuple(spec for spec in system.nodes if spec.name in names or spec.name == 'recorder')
+    containers = {label: tuple(n for n in members if n in names)
+                  for label, members in system.containers.items()}
+    return dataclasses.replace(system, nodes=keep,
+                               containers={k: v for k, v in containers.items() if v})
+
+
 def resolve_executable(name: str) -> str:
     """A console script beside this Python (the virtual environment), else on PATH."""
     beside = Path(sys.executable).parent / name
@@ -230,6 +241,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--record', metavar='DIR', help='record every topic to this bag folder')
     parser.add_argument('--storage', default='mcap', choices=('mcap', 'sqlite3'),
                         help='bag storage (with --record)')
+    parser.add_argument('--only', metavar='NODE,...',
+                        help='start only these nodes (the rest run elsewhere, e.g. another host)')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
                         help='override a node parameter (repeatable)')
     args = parser.parse_args(argv)
@@ -244,6 +257,8 @@ def main(argv: list[str] | None = None) -> int:
             extra.setdefault(node, {})[param] = value
         if args.record:
             system = with_recorder(system, Path(args.record).resolve(), args.storage)
+        if args.only:
+            system = only(system, [name for name in args.only.split(',') if name])
         return run_system(system, args.duration, args.compose, args.domain_id, args.realtime,
                           extra)
     except ApcsError as exc:
