@@ -139,7 +139,7 @@ def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> lis
                                 'cannot be composed')
             nodes.append({'name': name, 'component': spec.component,
                           'args': spec.ros_args(system.namespace, extra.get(name))})
-        commands.append((label, [sys.executable, '-m', 'apcs_bringup.container',
+        commands.append((label, [sys.executable, '-m', 'apcs_bringup.ros.container',
                                  json.dumps(nodes)]))
     return commands
 

@@ -89,6 +89,7 @@ class DynamicsNode(Node):
         self._latest: dict[str, np.ndarray] = {}
         self._problems: list[tuple] = []
         self.exit_code: int | None = None
+        self._wall_start: float | None = None     # wall time when t = 0 was left
 
         pub = self.create_publisher
         self._clock_pub = pub(ClockMsg, '/clock', LOCKSTEP_QOS)
@@ -158,6 +159,8 @@ class DynamicsNode(Node):
                 return                      # wait: a callback or the watchdog calls again
             for topic, msg in self._schedule.take(t).items():
                 self._apply(topic, msg, t)
+            if self._wall_start is None:
+                self._wall_start = time.monotonic()
             self._integrate_to(min(self._schedule.next_due(t), self._next_truth(t), self._end))
 
     def _integrate_to(self, target: int) -> None:
@@ -216,7 +219,11 @@ class DynamicsNode(Node):
             self._finish()
 
     def _finish(self) -> None:
-        self._diagnose('OK', 'finished', f'end_time {format_time(self._sim.t_ns)} reached')
+        simulated = self._sim.t_ns * 1e-9
+        wall = time.monotonic() - (self._wall_start or time.monotonic())
+        speed = f', {simulated / wall:.1f} x real time' if wall > 0 else ''
+        self._diagnose('OK', 'finished', f'end_time {format_time(self._sim.t_ns)} reached: '
+                       f'{simulated:g} s simulated in {wall:.3f} s wall{speed}')
         self.exit_code = 0
 
     # -- outputs -----------------------------------------------------------------------------

@@ -1,6 +1,6 @@
 """A component container: several apcs nodes in one process, on one EventsExecutor.
 
-    python -m apcs_bringup.container '[{"name": ..., "component": "pkg.mod:Class", "args": [...]}]'
+    python -m apcs_bringup.ros.container '[{"name": ..., "component": "pkg.mod:Class", "args": [...]}]'
 
 Each node gets its own ``--ros-args`` (namespace, name, parameters) as in a separate process,
 so the composed system computes exactly what the distributed one does: the lock-step rule
