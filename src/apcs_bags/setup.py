@@ -32,6 +32,7 @@ setup(
     entry_points={
         'console_scripts': [
             'apcs-record = apcs_bags.ros.recorder_node:main',
+            'apcs-pointing = apcs_bags.pointing:main',
         ],
     },
 )

@@ -1,0 +1,38 @@
+"""ROS 2 launch file for users with a full ROS 2 Jazzy install (ros2 launch, launch_ros).
+
+    ros2 launch ros2_ws/launch/apcs_system.launch.py system:=ros2_ws/config/systems/ets6.yaml
+
+It reads the same system description as apcs-launch and starts one Node action per node, in
+the description's namespace, with use_sim_time true and the same parameters. Set the DDS
+environment yourself first (source scripts/env.sh: the loopback-only profile, a domain id).
+
+NOT TESTED HERE: this machine has no ros2 launch (the PyPI wheels do not include launch or
+launch_ros). apcs-launch is the tested way to start a system; it also forwards logs, checks for
+Fast DDS profile errors and stops every node when the run ends.
+"""
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from apcs_bringup.system import load_system
+
+
+def _nodes(context):
+    system = load_system(LaunchConfiguration('system').perform(context))
+    actions = []
+    for spec in system.nodes:
+        parameters = [str(path) for path in spec.params_files]
+        parameters.append({'use_sim_time': True, **spec.parameters})
+        actions.append(Node(executable=spec.executable, name=spec.name,
+                            namespace=system.namespace, parameters=parameters,
+                            arguments=list(spec.args), output='screen'))
+    return actions
+
+
+def generate_launch_description():
+    return LaunchDescription([
+        DeclareLaunchArgument('system', description='apcs system description (YAML)'),
+        OpaqueFunction(function=_nodes),
+    ])

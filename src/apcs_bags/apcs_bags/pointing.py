@@ -1,0 +1,189 @@
+"""Pointing figures of a recorded run (no ROS): beam error against the command and the budget.
+
+    apcs-pointing BAG [--json] [--out DIR]
+
+The pointing error is truth/beam minus adcs/command (the beam's deviation from where it was
+commanded to point), in degrees. Figures: peak and RMS of |error| over the run and after each
+disturbance pulse, against the paper's 0.015 deg total budget; for each step of adcs/command,
+the settling time (error within 5 % of the step, or 1e-4 deg if larger, for good).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from apcs_common.errors import ApcsError
+
+from .bag import BagError, read_messages
+
+BUDGET_DEG = 0.015          # paper: total antenna pointing accuracy
+SETTLE_FRACTION = 0.05
+SETTLE_FLOOR_DEG = 1e-4
+
+
+class Series(NamedTuple):
+    time: np.ndarray      # [s]
+    values: np.ndarray    # (n, k)
+
+
+def load_series(bag: str | Path, namespace: str = '/apcs') -> dict[str, Series]:
+    """truth/beam (x, y), adcs/command (x, y), disturbance/torque (x, y, z) as arrays."""
+    wanted = {f'{namespace}/truth/beam': 'beam', f'{namespace}/adcs/command': 'command',
+              f'{namespace}/disturbance/torque': 'disturbance'}
+    rows: dict[str, list] = {name: [] for name in wanted.values()}
+    for topic, _, msg in read_messages(bag, list(wanted)):
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        v = msg.vector
+        rows[wanted[topic]].append((t, v.x, v.y, v.z))
+    if not rows['beam']:
+        raise BagError(f'{bag}: no {namespace}/truth/beam messages; expected a recorded run')
+    series = {}
+    for name, data in rows.items():
+        array = np.array(data, dtype=float).reshape(-1, 4)
+        order = np.argsort(array[:, 0], kind='stable')
+        array = array[order]
+        width = 3 if name == 'disturbance' else 2
+        series[name] = Series(array[:, 0], array[:, 1:1 + width])
+    return series
+
+
+def _held(series: Series, time: np.ndarray) -> np.ndarray:
+    """Zero-order-hold resampling of a command series at ``time`` (zero before it starts)."""
+    if series.time.size == 0:
+        return np.zeros((time.size, series.values.shape[1]))
+    index = np.searchsorted(series.time, time, side='right') - 1
+    out = series.values[np.clip(index, 0, None)].copy()
+    out[index < 0] = 0.0
+    return out
+
+
+def _pulses(series: Series) -> list[tuple[float, float]]:
+    """(start, end) of every interval where the disturbance is non-zero."""
+    active = np.linalg.norm(series.values, axis=1) > 0 if series.time.size else np.zeros(0, bool)
+    edges = np.flatnonzero(np.diff(active.astype(int)))
+    starts = [series.time[i + 1] for i in edges if not active[i]]
+    ends = [series.time[i + 1] for i in edges if active[i]]
+    if active.size and active[0]:
+        starts.insert(0, series.time[0])
+    if len(ends) < len(starts):
+        ends.append(series.time[-1])
+    return list(zip(starts, ends))
+
+
+def _steps(series: Series) -> list[tuple[float, np.ndarray]]:
+    """(time, new value) of every change of the command."""
+    if series.time.size == 0:
+        return []
+    changes = np.flatnonzero(np.any(np.diff(series.values, axis=0) != 0, axis=1))
+    steps = [(series.time[i + 1], series.values[i + 1] - series.values[i]) for i in changes]
+    if np.any(series.values[0] != 0):
+        steps.insert(0, (series.time[0], series.values[0]))
+    return steps
+
+
+def pointing_figures(series: dict[str, Series]) -> dict:
+    beam = series['beam']
+    command = _held(series['command'], beam.time)
+    error = np.degrees(beam.values - command)
+    magnitude = np.linalg.norm(error, axis=1)
+    figures = {
+        'duration_s': float(beam.time[-1] - beam.time[0]),
+        'samples': int(beam.time.size),
+        'budget_deg': BUDGET_DEG,
+        'peak_error_deg': float(magnitude.max()),
+        'rms_error_deg': float(np.sqrt(np.mean(magnitude ** 2))),
+        'within_budget': bool(magnitude.max() <= BUDGET_DEG),
+        'disturbances': [],
+        'steps': [],
+    }
+    for start, end in _pulses(series['disturbance']):
+        after = beam.time >= start
+        figures['disturbances'].append({
+            'start_s': float(start), 'duration_s': float(end - start),
+            'peak_error_deg': float(magnitude[after].max()) if after.any() else None,
+            'within_budget': bool(magnitude[after].max() <= BUDGET_DEG) if after.any() else None})
+    for when, size in _steps(series['command']):
+        size_deg = float(np.degrees(np.linalg.norm(size)))
+        tolerance = max(SETTLE_FRACTION * size_deg, SETTLE_FLOOR_DEG)
+        after = beam.time >= when
+        outside = np.flatnonzero(after & (magnitude > tolerance))
+        settled_at = beam.time[outside[-1] + 1] if outside.size and outside[-1] + 1 < beam.time.size \
+            else (when if not outside.size else None)
+        figures['steps'].append({
+            'time_s': float(when), 'size_deg': size_deg, 'tolerance_deg': tolerance,
+            'settling_time_s': None if settled_at is None else float(settled_at - when),
+            'settled': settled_at is not None and outside.size < np.count_nonzero(after)})
+    return figures
+
+
+def report(figures: dict) -> str:
+    lines = [f'pointing error (truth/beam - adcs/command) over {figures["duration_s"]:.1f} s:',
+             f'  peak {figures["peak_error_deg"]:.5f} deg, RMS {figures["rms_error_deg"]:.5f} deg'
+             f' (budget {figures["budget_deg"]} deg: '
+             f'{"within" if figures["within_budget"] else "EXCEEDED"})']
+    for d in figures['disturbances']:
+        lines.append(f'  disturbance at {d["start_s"]:.2f} s for {d["duration_s"]:.2f} s: peak '
+                     f'error after it {d["peak_error_deg"]:.5f} deg')
+    for s in figures['steps']:
+        settle = ('not settled' if s['settling_time_s'] is None else
+                  f'settled within {s["tolerance_deg"]:.2g} deg after {s["settling_time_s"]:.2f} s')
+        lines.append(f'  command step of {s["size_deg"]:.4f} deg at {s["time_s"]:.2f} s: {settle}')
+    return '\n'.join(lines)
+
+
+def plot(series: dict[str, Series], path: Path) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    beam = series['beam']
+    command = _held(series['command'], beam.time)
+    figure, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    for i, axis in enumerate('xy'):
+        top.plot(beam.time, np.degrees(beam.values[:, i]), label=f'beam.{axis}')
+        top.plot(beam.time, np.degrees(command[:, i]), '--', label=f'command.{axis}')
+    top.set_ylabel('angle [deg]')
+    error = np.linalg.norm(np.degrees(beam.values - command), axis=1)
+    bottom.semilogy(beam.time, np.maximum(error, 1e-9), label='|error|')
+    bottom.axhline(BUDGET_DEG, color='r', ls=':', label='0.015 deg budget')
+    bottom.set_ylabel('pointing error [deg]')
+    bottom.set_xlabel('time [s]')
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='apcs-pointing', description=__doc__.split('\n')[0])
+    parser.add_argument('bag', help='bag folder')
+    parser.add_argument('--namespace', default='/apcs')
+    parser.add_argument('--json', action='store_true', help='print the figures as JSON')
+    parser.add_argument('--out', help='folder for pointing.json, pointing.md and pointing.png')
+    args = parser.parse_args(argv)
+    try:
+        series = load_series(args.bag, args.namespace)
+        figures = pointing_figures(series)
+    except (ApcsError, OSError) as exc:
+        print(f'apcs-pointing: error: {exc}', file=sys.stderr)
+        return 2
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / 'pointing.json').write_text(json.dumps(figures, indent=2) + '\n')
+        (out / 'pointing.md').write_text('```\n' + report(figures) + '\n```\n')
+        plot(series, out / 'pointing.png')
+    print(json.dumps(figures, indent=2) if args.json else report(figures))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
