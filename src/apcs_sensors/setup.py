@@ -32,7 +32,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            # None yet: the ROS 2 node of this package (apcs_sensors.ros.node:main) comes later.
+            'apcs-sensors = apcs_sensors.ros.node:main',
         ],
     },
 )

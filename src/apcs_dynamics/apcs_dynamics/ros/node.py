@@ -251,6 +251,7 @@ class DynamicsNode(Node):
             msg.vector.x, msg.vector.y, msg.vector.z = (float(v) for v in values)
         elif name == 'apm':
             msg = JointState()
+            msg.header.frame_id = 'apm'
             msg.name = list(self._sim.drive_axes)
             msg.position = [float(v) for v in truth.apm_angle]
             msg.velocity = [float(v) for v in truth.apm_rate]

@@ -1,0 +1,85 @@
+"""Messages <-> arrays for each sensor kind (topics and types: shared docs INTERFACES.md)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numpy as np
+from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+from sensor_msgs.msg import Imu, JointState
+
+from apcs_common.ros.convert import joint_state, joint_values, time_msg, vector3_array, \
+    vector3_stamped
+
+from ..attitude import euler_321
+from ..model import Measurement
+from ..params import SensorParams
+
+APM_JOINTS = ('apm_az', 'apm_el')
+
+
+class Codec(NamedTuple):
+    """How one sensor kind talks: truth topic and type in, measurement topic and type out."""
+
+    truth_topic: str
+    truth_type: type
+    output_topic: str
+    output_type: type
+    truth: Callable[[Any], np.ndarray]
+    """truth message -> truth vector of the model (raises ValueError on a malformed one)"""
+    output: Callable[[Measurement, SensorParams], Any]
+    """measurement -> message stamped with its tick"""
+
+
+def earth_truth(msg: QuaternionStamped) -> np.ndarray:
+    """[roll, pitch, yaw] [rad]: 3-2-1 Euler angles of the body relative to the reference."""
+    q = msg.quaternion
+    return euler_321((q.x, q.y, q.z, q.w))
+
+
+def earth_output(m: Measurement, params: SensorParams) -> Vector3Stamped:
+    return vector3_stamped(m.t_ns, 'body', m.value)
+
+
+def gyro_output(m: Measurement, params: SensorParams) -> Imu:
+    """angular_velocity [rad/s], its covariance diag(noise^2); orientation and linear
+    acceleration marked absent (covariance[0] = -1, sensor_msgs/Imu convention)."""
+    msg = Imu()
+    msg.header.stamp = time_msg(m.t_ns)
+    msg.header.frame_id = 'body'
+    v = msg.angular_velocity
+    v.x, v.y, v.z = (float(x) for x in m.value)
+    msg.angular_velocity_covariance = np.diag(np.square(params.noise)).ravel()
+    msg.orientation_covariance[0] = -1.0
+    msg.linear_acceleration_covariance[0] = -1.0
+    return msg
+
+
+def rf_truth(msg: Vector3Stamped) -> np.ndarray:
+    """Beam pointing error [x, y] [rad] (z is 0 by contract and not used)."""
+    return vector3_array(msg)[:2]
+
+
+def rf_output(m: Measurement, params: SensorParams) -> Vector3Stamped:
+    return vector3_stamped(m.t_ns, 'beam', (m.value[0], m.value[1], 0.0))
+
+
+def apm_truth(msg: JointState) -> np.ndarray:
+    """[apm_az, apm_el] drive angles [rad], matched by joint name."""
+    return joint_values(msg, 'position', APM_JOINTS)
+
+
+def apm_output(m: Measurement, params: SensorParams) -> JointState:
+    return joint_state(m.t_ns, APM_JOINTS, position=m.value, frame_id='apm')
+
+
+CODECS: dict[str, Codec] = {
+    'earth': Codec('truth/attitude', QuaternionStamped, 'sensors/attitude', Vector3Stamped,
+                   earth_truth, earth_output),
+    'gyro': Codec('truth/rate', Vector3Stamped, 'sensors/gyro', Imu, vector3_array,
+                  gyro_output),
+    'rf': Codec('truth/beam', Vector3Stamped, 'sensors/rf', Vector3Stamped, rf_truth,
+                rf_output),
+    'apm': Codec('truth/apm', JointState, 'sensors/apm', JointState, apm_truth, apm_output),
+}
