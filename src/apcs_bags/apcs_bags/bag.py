@@ -77,3 +77,16 @@ def read_messages(path: str | Path, topics: list[str] | None = None):
                 yield connection.topic, timestamp, TYPESTORE.deserialize_cdr(data, connection.msgtype)
     except FileNotFoundError:
         raise BagError(f'{path}: not a bag (no metadata.yaml)') from None
+
+
+def read_raw(path: str | Path) -> dict[str, list[bytes]]:
+    """topic -> the serialised messages of a bag, in bag order (for exact comparisons)."""
+    path = Path(path)
+    topics: dict[str, list[bytes]] = defaultdict(list)
+    try:
+        with Reader(path) as reader:
+            for connection, _, data in reader.messages():
+                topics[connection.topic].append(bytes(data))
+    except FileNotFoundError:
+        raise BagError(f'{path}: not a bag (no metadata.yaml)') from None
+    return topics

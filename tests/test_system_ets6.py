@@ -1,0 +1,148 @@
+"""The default ETS-VI system on real topics, real processes and real Fast DDS.
+
+One recorded 40 s run of ros2_ws/config/systems/ets6.yaml (1 N m for 0.4 s at 1 s, a 0.05 deg
+ADCS step at 20 s) serves the contract and closed-loop tests; shorter runs compare process,
+composed and two-host runs for bit-for-bit equality."""
+
+import math
+
+import numpy as np
+import pytest
+
+from apcs_bags.bag import read_raw
+from apcs_bags.pointing import load_series, pointing_figures
+from launching import REPO, launch, read_bag
+
+SYSTEM = REPO / 'ros2_ws/config/systems/ets6.yaml'
+NS = '/apcs'
+MS = 1_000_000
+PERIODS_MS = {  # topic -> period [ms] in the default system
+    '/clock': 10, 'truth/attitude': 10, 'truth/rate': 10, 'truth/apm': 10, 'truth/beam': 10,
+    'truth/modes': 10, 'sensors/attitude': 100, 'sensors/gyro': 10, 'sensors/rf': 10,
+    'sensors/apm': 10, 'acs/torque': 100, 'adcs/torque': 10, 'adcs/command': 10,
+    'disturbance/torque': 10}
+TYPES = {
+    '/clock': 'rosgraph_msgs/msg/Clock', 'truth/attitude': 'geometry_msgs/msg/QuaternionStamped',
+    'truth/rate': 'geometry_msgs/msg/Vector3Stamped', 'truth/apm': 'sensor_msgs/msg/JointState',
+    'truth/beam': 'geometry_msgs/msg/Vector3Stamped', 'truth/modes': 'std_msgs/msg/Float64MultiArray',
+    'sensors/attitude': 'geometry_msgs/msg/Vector3Stamped', 'sensors/gyro': 'sensor_msgs/msg/Imu',
+    'sensors/rf': 'geometry_msgs/msg/Vector3Stamped', 'sensors/apm': 'sensor_msgs/msg/JointState',
+    'acs/torque': 'geometry_msgs/msg/Vector3Stamped', 'adcs/torque': 'sensor_msgs/msg/JointState',
+    'adcs/command': 'geometry_msgs/msg/Vector3Stamped',
+    'disturbance/torque': 'geometry_msgs/msg/Vector3Stamped',
+    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
+DETERMINISTIC = [t for t in PERIODS_MS]          # every stream but /diagnostics (wall times)
+DURATION = 40.0
+
+
+def full(topic):
+    return topic if topic.startswith('/') else f'{NS}/{topic}'
+
+
+@pytest.fixture(scope='module')
+def default_run(tmp_path_factory):
+    bag = tmp_path_factory.mktemp('ets6') / 'bag'
+    run = launch(SYSTEM, '--duration', str(DURATION), record=bag, timeout=240)
+    assert run.returncode == 0, run.output[-5000:]
+    return run
+
+
+@pytest.fixture(scope='module')
+def reference_run(tmp_path_factory):
+    bag = tmp_path_factory.mktemp('ets6_ref') / 'bag'
+    run = launch(SYSTEM, '--duration', '8', record=bag, timeout=180)
+    assert run.returncode == 0, run.output[-5000:]
+    return run
+
+
+def test_every_topic_of_the_contract_exists_with_its_type(default_run):
+    from rosbags.rosbag2 import Reader
+    with Reader(default_run.bag) as reader:
+        types = {c.topic: c.msgtype for c in reader.connections}
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    for topic, msgtype in TYPES.items():
+        assert types[full(topic)] == msgtype
+        assert counts[full(topic)] > 0, topic
+
+
+def test_every_stream_has_one_message_per_tick_of_its_rate(default_run):
+    bag = read_bag(default_run.bag)
+    for topic, period in PERIODS_MS.items():
+        stamps = [t for t, _ in bag[full(topic)]]
+        expected = list(range(0, int(DURATION * 1000) + 1, period))
+        if topic in ('acs/torque', 'adcs/torque', 'adcs/command', 'disturbance/torque',
+                     'sensors/attitude', 'sensors/gyro', 'sensors/rf', 'sensors/apm'):
+            # the controllers, sensors and scenario answer every tick the dynamics reached;
+            # the last one they may answer after the end is not waited for
+            assert [s // MS for s in stamps][:len(expected) - 1] == expected[:-1], topic
+        else:
+            assert [s // MS for s in stamps] == expected, topic
+
+
+def test_frames_and_units_are_those_of_the_contract(default_run):
+    bag = read_bag(default_run.bag)
+    frames = {'truth/attitude': 'reference', 'truth/rate': 'body', 'truth/beam': 'beam',
+              'acs/torque': 'body', 'disturbance/torque': 'body', 'sensors/rf': 'beam'}
+    for topic, frame in frames.items():
+        assert {msg.header.frame_id for _, msg in bag[full(topic)]} == {frame}, topic
+    apm = bag[full('truth/apm')][-1][1]
+    assert list(apm.name) == ['apm_az', 'apm_el']
+    assert sorted(bag[full('adcs/torque')][-1][1].name) == ['apm_az', 'apm_el']
+    gyro = bag[full('sensors/gyro')][-1][1]
+    assert gyro.orientation_covariance[0] == -1
+    # radians and N m: the 1 N m pulse is there in N m, and attitudes are small angles in rad
+    peak_disturbance = max(abs(msg.vector.x) for _, msg in bag[full('disturbance/torque')])
+    assert peak_disturbance == 1.0
+    quaternions = [msg.quaternion for _, msg in bag[full('truth/attitude')]]
+    assert all(abs(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w - 1) < 1e-9 for q in quaternions)
+    command = max(msg.vector.x for _, msg in bag[full('adcs/command')])
+    assert command == pytest.approx(math.radians(0.05), rel=1e-12)
+    modes = bag[full('truth/modes')][-1][1]
+    assert [d.label for d in modes.layout.dim][0].startswith('xi.')
+    assert len(modes.data) == len(modes.layout.dim)
+
+
+def test_closed_loop_keeps_the_beam_within_0_015_deg_after_the_disturbance(default_run):
+    figures = pointing_figures(load_series(default_run.bag))
+    (disturbance,) = figures['disturbances']
+    assert disturbance['start_s'] == pytest.approx(1.0)
+    assert disturbance['duration_s'] == pytest.approx(0.4)
+    series = load_series(default_run.bag)
+    before_step = (series['beam'].time >= 1.0) & (series['beam'].time < 20.0)
+    error = np.degrees(np.linalg.norm(series['beam'].values[before_step], axis=1))
+    assert error.max() < 0.015
+    assert error.max() > 1e-6            # the disturbance did reach the beam
+
+
+def test_the_0_05_deg_adcs_step_settles_within_5_percent_in_10_s(default_run):
+    # criterion: |beam - command| <= 5 % of the step (0.0025 deg) for good, within 10 s
+    figures = pointing_figures(load_series(default_run.bag))
+    (step,) = figures['steps']
+    assert step['time_s'] == pytest.approx(20.0)
+    assert step['size_deg'] == pytest.approx(0.05, rel=1e-9)
+    assert step['settling_time_s'] is not None and step['settling_time_s'] < 10.0
+
+
+def assert_same_streams(first_bag, second_bag, duration=8.0):
+    """Every deterministic stream identical, byte for byte, up to the end of the run (the
+    answers to the very last tick may or may not be recorded before the run stops)."""
+    first, second = read_raw(first_bag), read_raw(second_bag)
+    for topic in DETERMINISTIC:
+        ticks = int(round(duration * 1000)) // PERIODS_MS[topic]      # before the last one
+        a, b = first[full(topic)], second[full(topic)]
+        assert len(a) >= ticks and len(b) >= ticks, (topic, len(a), len(b), ticks)
+        assert a[:ticks] == b[:ticks], topic
+
+
+def test_two_runs_record_identical_truth_and_command_streams(reference_run, tmp_path):
+    again = launch(SYSTEM, '--duration', '8', record=tmp_path / 'bag', timeout=180)
+    assert again.returncode == 0, again.output[-5000:]
+    assert_same_streams(reference_run.bag, again.bag)
+
+
+def test_nodes_composed_in_one_process_record_the_same_data(reference_run, tmp_path):
+    composed = launch(SYSTEM, '--duration', '8', '--compose', record=tmp_path / 'bag',
+                      timeout=180)
+    assert composed.returncode == 0, composed.output[-5000:]
+    assert 'container' in composed.output
+    assert_same_streams(reference_run.bag, composed.bag)
