@@ -1,0 +1,71 @@
+"""Lock-step benchmark: the closed ETS-VI loop against a bare rclpy chain, side by side.
+
+    python benchmarks/lockstep.py [--duration 30] [--chain-seconds 5]
+
+Runs ros2_ws/config/systems/ets6.yaml (dynamics at 1 kHz, ADCS at 100 Hz, ACS at 10 Hz, all
+four sensors, the scenario) through apcs-launch, first with one process per node, then with
+every node composed in one process, and prints simulated seconds per wall second (the
+dynamics measures it from leaving t = 0 to the end). In the same run it measures a bare rclpy
+ping chain of the same number of hops as one lock-step cycle (dynamics -> sensors ->
+controller -> dynamics: 3), one process per node and composed, and prints the ratio of the
+chain's cycle rate to the lock-step cycle rate (100 ADCS cycles per simulated second).
+
+Targets (issue 3): >= 10 x real time with one process per node, >= 50 x composed, a lock-step
+cycle no slower than 1.5 x the bare chain.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import ping_chain  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+SYSTEM = REPO / 'ros2_ws/config/systems/ets6.yaml'
+CYCLES_PER_SIM_SECOND = 100          # the ADCS period is 10 ms
+SPEED = re.compile(r'simulated in ([0-9.]+) s wall, ([0-9.]+) x real time')
+
+
+def lockstep_speed(duration: float, compose: bool) -> float:
+    command = [str(Path(sys.executable).parent / 'apcs-launch'), str(SYSTEM), '--duration',
+               str(duration), '--domain-id', str(20 + os.getpid() % 10)]
+    if compose:
+        command.append('--compose')
+    result = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    match = SPEED.search(result.stdout)
+    if result.returncode != 0 or match is None:
+        raise RuntimeError(f'apcs-launch failed ({result.returncode}):\n{result.stdout[-3000:]}')
+    return float(match.group(2))
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--duration', type=float, default=30.0, help='simulated seconds')
+    parser.add_argument('--chain-seconds', type=float, default=5.0)
+    args = parser.parse_args()
+    os.environ['ROS_DOMAIN_ID'] = str(10 + os.getpid() % 10)
+    rows = []
+    for compose in (False, True):
+        speed = lockstep_speed(args.duration, compose)
+        chain = ping_chain.measure(3, args.chain_seconds, compose, 'lockstep')
+        cycles = speed * CYCLES_PER_SIM_SECOND
+        rows.append(('composed, one process' if compose else 'one process per node',
+                     speed, cycles, chain, chain / cycles))
+    print(f'ETS-VI closed loop, {args.duration:g} s simulated; bare chain: 3 hops, '
+          f'{args.chain_seconds:g} s')
+    print(f'{"layout":<24} {"x real time":>11} {"cycles/s":>9} {"bare chain/s":>12} '
+          f'{"chain/lock-step":>15}')
+    for layout, speed, cycles, chain, ratio in rows:
+        print(f'{layout:<24} {speed:>11.1f} {cycles:>9.0f} {chain:>12.0f} {ratio:>15.2f}')
+    print('targets: >= 10 x real time per process, >= 50 x composed, ratio <= 1.5')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
