@@ -118,7 +118,7 @@ def pointing_figures(series: dict[str, Series]) -> dict:
         figures['steps'].append({
             'time_s': float(when), 'size_deg': size_deg, 'tolerance_deg': tolerance,
             'settling_time_s': None if settled_at is None else float(settled_at - when),
-            'settled': settled_at is not None and outside.size < np.count_nonzero(after)})
+            'settled': bool(settled_at is not None and outside.size < np.count_nonzero(after))})
     return figures
 
 
