@@ -83,8 +83,9 @@ def with_recorder(system: System, output: Path, storage: str) -> System:
     nodes = []
     for spec in system.nodes:
         if spec.name == 'dynamics':   # the run does not start before the recorder listens
-            spec = dataclasses.replace(spec, parameters={**spec.parameters,
-                                                         'wait_for_nodes': ['recorder']})
+            spec = dataclasses.replace(spec, parameters={
+                **spec.parameters, 'wait_for_nodes': ['recorder'],
+                'progress_topics': ['recorder/progress']})
         nodes.append(spec)
     return dataclasses.replace(system, nodes=(recorder, *nodes))
 

@@ -51,6 +51,8 @@ class TickGate:
         start: first tick [ns].
     """
 
+    MAX_PENDING = 10_000     # ticks waiting for a missing input before it is an error
+
     def __init__(self, inputs: Sequence[str], period: int, start: int = 0):
         if not inputs:
             raise ConfigurationError('a tick gate needs at least one input')
@@ -62,12 +64,20 @@ class TickGate:
     def add(self, topic: str, stamp: int, value: Any) -> list[tuple[int, dict[str, Any]]]:
         """Record ``value`` of ``topic`` stamped ``stamp``; return the ticks now complete,
         in order, each with its inputs by topic. Stamps off the node's grid are not waited for
-        and are dropped; stamps already answered are ignored."""
+        and are dropped; stamps already answered are ignored; a second message with a stamp
+        already received on that topic is ignored (the first one counts, whatever the timing).
+
+        Raises:
+            LockstepError: when MAX_PENDING ticks wait for an input that never comes.
+        """
         if topic not in self.inputs:
             raise LockstepError(f'{topic!r} is not an input of this node ({list(self.inputs)})')
         if stamp < self.next_tick or stamp % self.period:
             return []
-        self._pending.setdefault(stamp, {})[topic] = value
+        self._pending.setdefault(stamp, {}).setdefault(topic, value)
+        if len(self._pending) > self.MAX_PENDING:
+            raise LockstepError(f'{len(self._pending)} ticks wait for {self.missing()} since '
+                                f'{format_time(self.next_tick)}')
         ready = []
         while True:
             values = self._pending.get(self.next_tick)

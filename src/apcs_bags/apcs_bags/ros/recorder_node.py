@@ -12,6 +12,8 @@ import importlib
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile
+from builtin_interfaces.msg import Time
+from rosgraph_msgs.msg import Clock
 
 from apcs_common.errors import ConfigurationError
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
@@ -46,13 +48,16 @@ class RecorderNode(Node):
             self.create_subscription(
                 kind, name, lambda data, n=name, h=msgtype in HEADERLESS: self._on(n, data, h),
                 qos, raw=True)
+        self._progress = self.create_publisher(Clock, 'recorder/progress', LOCKSTEP_QOS)
         self.get_logger().info(f'recording {len(CONTRACT_TOPICS)} topics to {output} ({storage})')
 
     def _on(self, topic: str, data: bytes, headerless: bool) -> None:
         stamp = self._clock if headerless else header_stamp(data)
+        self._bag.write(topic, stamp, data)
         if topic == '/clock':
             self._clock = stamp
-        self._bag.write(topic, stamp, data)
+            self._progress.publish(Clock(clock=Time(sec=stamp // 1_000_000_000,
+                                                    nanosec=stamp % 1_000_000_000)))
 
     def destroy_node(self):
         self._bag.close()

@@ -63,6 +63,14 @@ class DynamicsNode(Node):
                 description='nodes (e.g. the recorder) that must subscribe to every truth topic '
                 'before t = 0 is left')).value
         self._observers = [name for name in (observers or []) if name]
+        progress = self.declare_parameter(
+            'progress_topics', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+                description='topics (rosgraph_msgs/Clock) on which observers report the time '
+                'they have processed; the run waits for them (docs/LOCKSTEP.md section 6)')).value
+        self._window = seconds_to_ns(p('progress_window', 0.5, 'largest lead over the '
+                                       'progress topics', 's'), 'progress_window')
+        self._progress = {topic: -1 for topic in (progress or []) if topic}
+        self._progress_waiting_since: float | None = None
         truth_periods = {name: p(f'truth.{name}_period', 0.01, f'period of truth/{name}', 's')
                          for name in TRUTH}
         if self._mode not in ('lockstep', 'realtime'):
@@ -105,6 +113,9 @@ class DynamicsNode(Node):
         for topic, (kind, _) in COMMANDS.items():
             self.create_subscription(kind, topic, lambda msg, t=topic: self._on_command(t, msg),
                                      LOCKSTEP_QOS)
+        for topic in self._progress:
+            self.create_subscription(ClockMsg, topic,
+                                     lambda msg, t=topic: self._on_progress(t, msg), LOCKSTEP_QOS)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._wall0 = time.monotonic()
         if self._mode == 'lockstep':
@@ -155,8 +166,10 @@ class DynamicsNode(Node):
             if t >= self._end:
                 self._finish()
                 return
-            if self._schedule.missing(t) or (t == 0 and not self._observers_ready()):
+            if (self._schedule.missing(t) or (t == 0 and not self._observers_ready())
+                    or self._behind(t)):
                 return                      # wait: a callback or the watchdog calls again
+            self._progress_waiting_since = None
             for topic, msg in self._schedule.take(t).items():
                 self._apply(topic, msg, t)
             if self._wall_start is None:
@@ -175,6 +188,19 @@ class DynamicsNode(Node):
                 self.exit_code = EXIT_STOPPED
                 return
             self._publish_truth()
+
+    def _on_progress(self, topic: str, msg: ClockMsg) -> None:
+        self._progress[topic] = max(self._progress[topic],
+                                    msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+        self._advance()
+
+    def _behind(self, t: int) -> bool:
+        """True while an observer lags more than progress_window behind t."""
+        if self._progress and t - min(self._progress.values()) > self._window:
+            if self._progress_waiting_since is None:
+                self._progress_waiting_since = time.monotonic()
+            return True
+        return False
 
     def _observers_ready(self) -> bool:
         """True once every node of wait_for_nodes subscribes to every truth topic."""
@@ -199,6 +225,18 @@ class DynamicsNode(Node):
                            f'the truth topics within {timeout:g} s (wall); stopping')
             self.exit_code = EXIT_STOPPED
             return
+        waited = self._progress_waiting_since
+        if waited is not None and time.monotonic() - waited > timeout:
+            lagging = [topic for topic, done in self._progress.items() if t - done > self._window]
+            self._diagnose('ERROR', 'progress', f'{lagging} fell more than '
+                           f'{self._window * 1e-9:g} s behind {format_time(t)} for {timeout:g} s '
+                           f'(wall); {self._on_timeout}')
+            if self._on_timeout == 'stop':
+                self.exit_code = EXIT_STOPPED
+                return
+            for topic in lagging:
+                del self._progress[topic]
+            self._progress_waiting_since = None
         for inp in self._schedule.overdue(t, time.monotonic(), timeout):
             self._diagnose('ERROR', inp.topic,
                            f'no message on {self._name(inp.topic)} stamped {format_time(t)} '
