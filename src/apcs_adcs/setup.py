@@ -19,6 +19,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', ['config/adcs.yaml']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -32,7 +33,8 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            # None yet: the ROS 2 node of this package (apcs_adcs.ros.node:main) comes later.
+            'apcs-adcs = apcs_adcs.ros.node:main',
+            'apcs-adcs-design = apcs_adcs.design:main',
         ],
     },
 )

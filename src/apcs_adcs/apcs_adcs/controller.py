@@ -1,0 +1,263 @@
+"""The discrete-time two-axis antenna drive controller (ADCS), one step per tick.
+
+Inputs at tick k (period T): the RF sensor's beam pointing error ``rf`` (x, y) [rad], the APM
+angle sensor's drive angles ``theta`` (apm_az, apm_el) [rad] and the commanded target offset
+``cmd`` (x, y) [rad]. Output: the APM motor torques ``u`` (apm_az, apm_el) [N m], applied over
+[kT, (k+1)T) (docs/LOCKSTEP.md: the command acts at the time of the measurements it used).
+
+Beam to drive axes (MODEL.md Eq. 24: beam = K_B theta_AS + ...): the beam error relative to the
+target, mapped to drive angles, is
+
+    e = K_B^-1 (rf - cmd)                                   [rad of drive angle]
+
+(ETS-VI: K_B = [[0, 0.35], [0.35, 0]], so apm_az acts on beam y and apm_el on beam x.) Per axis:
+
+    rate:      w_k = a w_{k-1} + (1 - a) (theta_k - theta_prev) / (n T),  a = exp(-w_d T)
+               (filtered difference of the APM angle; n = ticks since theta_prev, 1 normally)
+    PID:       v_k = -kp e_b,k - x_k - kd w_k      (P, I on the RF error; D from the APM angle)
+               e_b = K_B^-1 (rf - b cmd): the proportional term sees a share b of the command
+               (set-point weight; the integral sees all of it, so the steady state is exact)
+               v_k clipped to +-torque_limit
+    roll-off:  u_k = F(z) v_k, F the Tustin (pre-warped) image of
+               w_f^2 / (s^2 + 2 z_f w_f s + w_f^2)
+               u_k clipped to +-torque_limit
+    integral:  x_{k+1} = x_k + ki T e_k, |x| <= torque_limit; not updated on a tick where the
+               output saturates and the update would push it further (anti-windup)
+
+Missing measurements: a tick whose ``rf`` or ``theta`` has a non-finite component (a sensor in
+dropout publishes NaN) is *missing*: the controller outputs its last torque unchanged and does
+not advance its filters or integrator; after ``max_hold`` seconds of consecutive missing ticks
+it outputs zero (coast) until a complete tick arrives. The first complete tick after a gap
+takes the angle difference over the whole gap (n ticks), so a gap makes no rate spike. A
+non-finite command is ignored: the last finite command (initially zero) stays in force.
+
+The state is a :class:`ControllerState` (plain arrays): the same inputs from the same state
+give bit-for-bit the same torque. :func:`linear_model` gives the same equations, without
+the clips, as a discrete state space for the design (``design.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .errors import MeasurementError
+from .params import AXES, AdcsParams
+
+STATE_NAMES = ('theta_prev', 'rate', 'integral', 'rolloff_1', 'rolloff_2')   # per axis
+LINEAR_INPUTS = ('rf.x', 'rf.y', 'theta.apm_az', 'theta.apm_el', 'command.x', 'command.y')
+
+
+class ControllerState(NamedTuple):
+    """Everything the controller remembers; arrays are per drive axis (apm_az, apm_el)."""
+
+    theta_prev: np.ndarray   # (2,) [rad] last valid APM angles (NaN before the first)
+    gap: int                 # ticks since theta_prev was measured
+    rate: np.ndarray         # (2,) [rad/s] filtered drive rate
+    integral: np.ndarray     # (2,) [N m] integrator output x
+    rolloff: np.ndarray      # (2, 2) [N m] roll-off filter states, one row per axis
+    torque: np.ndarray       # (2,) [N m] last output
+    command: np.ndarray      # (2,) [rad] command in force (beam x, y)
+    missing: int             # consecutive missing ticks
+
+
+class StepStatus(NamedTuple):
+    """What happened on the last step."""
+
+    held: bool                  # measurements missing: last torque held
+    coasting: bool              # missing for longer than max_hold: zero torque
+    saturated: np.ndarray       # (2,) bool: the torque (or its pre-filter demand) hit the limit
+    integrator_frozen: np.ndarray  # (2,) bool: anti-windup stopped the integrator
+    command_ignored: bool       # the command was non-finite; the previous one stays
+
+
+class Rolloff(NamedTuple):
+    """Second-order low-pass as a biquad (transposed direct form II), per axis:
+    u = b0 v + s1; s1' = b1 v - a1 u + s2; s2' = b2 v - a2 u."""
+
+    b0: np.ndarray
+    b1: np.ndarray
+    b2: np.ndarray
+    a1: np.ndarray
+    a2: np.ndarray
+
+
+def rolloff_coefficients(params: AdcsParams) -> Rolloff:
+    """Tustin image of w^2 / (s^2 + 2 zeta w s + w^2), pre-warped so that its natural
+    frequency is exactly w [rad/s]; a pass-through on axes with w = 0."""
+    T = params.period
+    rows = []
+    for w, zeta in zip(params.rolloff_frequency, params.rolloff_damping):
+        if w == 0:
+            rows.append((1.0, 0.0, 0.0, 0.0, 0.0))
+            continue
+        wa = 2.0 / T * math.tan(w * T / 2.0)
+        k = 2.0 / T
+        a0 = k * k + 2.0 * zeta * wa * k + wa * wa
+        b0 = wa * wa / a0
+        rows.append((b0, 2.0 * b0, b0, (2.0 * wa * wa - 2.0 * k * k) / a0,
+                     (k * k - 2.0 * zeta * wa * k + wa * wa) / a0))
+    return Rolloff(*(np.array(column) for column in zip(*rows)))
+
+
+def rate_filter_pole(params: AdcsParams) -> np.ndarray:
+    """a = exp(-w_d T) per axis: the pole of the rate estimate's first-order low-pass."""
+    return np.exp(-params.vector('rate_filter_frequency') * params.period)
+
+
+def initial_state() -> ControllerState:
+    return ControllerState(np.full(2, np.nan), 0, np.zeros(2), np.zeros(2), np.zeros((2, 2)),
+                           np.zeros(2), np.zeros(2), 0)
+
+
+class AdcsController:
+    """The ADCS: ``step(rf_error_xy, apm_angles, command_xy) -> torques`` once per tick.
+
+    Args:
+        params: validated parameters.
+        state: state to start from (default: :func:`initial_state`).
+    """
+
+    def __init__(self, params: AdcsParams, state: ControllerState | None = None):
+        self.params = params
+        self._binv = params.beam_to_drive
+        self._a = rate_filter_pole(params)
+        self._f = rolloff_coefficients(params)
+        self._kp, self._ki, self._kd = (params.vector(n) for n in ('kp', 'ki', 'kd'))
+        self._b = params.vector('setpoint_weight')
+        self._limit = params.vector('torque_limit')
+        self._max_missing = int(math.floor(params.max_hold / params.period + 1e-9))
+        self.state = initial_state() if state is None else state
+        self.status = StepStatus(False, False, np.zeros(2, bool), np.zeros(2, bool), False)
+
+    def reset(self, state: ControllerState | None = None) -> None:
+        self.state = initial_state() if state is None else state
+
+    def step(self, rf_error_xy, apm_angles, command_xy) -> np.ndarray:
+        """One tick: beam error (x, y) [rad], APM angles (apm_az, apm_el) [rad], command (x, y)
+        [rad] -> APM torques (apm_az, apm_el) [N m]. Non-finite rf or angles: missing tick.
+
+        Raises:
+            MeasurementError: if an input does not have two components.
+        """
+        rf = _pair('rf_error_xy', rf_error_xy)
+        theta = _pair('apm_angles', apm_angles)
+        cmd = _pair('command_xy', command_xy)
+        s = self.state
+        command_ignored = not np.all(np.isfinite(cmd))
+        command = s.command if command_ignored else cmd
+        if not (np.all(np.isfinite(rf)) and np.all(np.isfinite(theta))):
+            missing = s.missing + 1
+            coasting = missing > self._max_missing
+            torque = np.zeros(2) if coasting else s.torque
+            self.state = s._replace(gap=s.gap + 1, torque=torque, command=command,
+                                    missing=missing)
+            self.status = StepStatus(True, coasting, np.zeros(2, bool), np.zeros(2, bool),
+                                     command_ignored)
+            return torque.copy()
+        f, limit = self._f, self._limit
+        e = self._binv @ (rf - command)
+        e_p = self._binv @ rf - self._b * (self._binv @ command)
+        if np.all(np.isfinite(s.theta_prev)):
+            difference = (theta - s.theta_prev) / (max(s.gap, 1) * self.params.period)
+        else:
+            difference = np.zeros(2)
+        rate = self._a * s.rate + (1.0 - self._a) * difference
+        demand = -self._kp * e_p - s.integral - self._kd * rate
+        v = np.clip(demand, -limit, limit)
+        filtered = f.b0 * v + s.rolloff[:, 0]
+        torque = np.clip(filtered, -limit, limit)
+        rolloff = np.column_stack([f.b1 * v - f.a1 * filtered + s.rolloff[:, 1],
+                                   f.b2 * v - f.a2 * filtered])
+        high = (demand > limit) | (filtered > limit)
+        low = (demand < -limit) | (filtered < -limit)
+        increment = self._ki * self.params.period * e
+        # the integrator enters v as -x: a positive increment pushes the torque down
+        frozen = (high & (increment < 0)) | (low & (increment > 0))
+        integral = np.clip(np.where(frozen, s.integral, s.integral + increment), -limit, limit)
+        self.state = ControllerState(theta.copy(), 1, rate, integral, rolloff, torque,
+                                     command, 0)
+        self.status = StepStatus(False, False, high | low, frozen, command_ignored)
+        return torque.copy()
+
+
+class LinearController(NamedTuple):
+    """x' = A x + B y, u = C x + D y over y = [rf (2), theta (2), command (2)] (LINEAR_INPUTS)
+    and x = per-axis blocks of STATE_NAMES; u = torques (apm_az, apm_el) [N m]."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    state_names: tuple[str, ...]
+
+
+def linear_model(params: AdcsParams) -> LinearController:
+    """The controller without its clips (torque limit, anti-windup, missing ticks) as a
+    discrete state space at its period, for loop analysis. It equals :class:`AdcsController`
+    from a state whose theta_prev is the first angle, while no clip acts (tested)."""
+    T = params.period
+    a = rate_filter_pole(params)
+    f = rolloff_coefficients(params)
+    kp, ki, kd, b = (params.vector(n) for n in ('kp', 'ki', 'kd', 'setpoint_weight'))
+    binv = params.beam_to_drive
+    n = len(STATE_NAMES)
+    A = np.zeros((2 * n, 2 * n))
+    B = np.zeros((2 * n, 6))
+    C = np.zeros((2, 2 * n))
+    D = np.zeros((2, 6))
+    for i in range(2):
+        o = n * i
+        c = (1.0 - a[i]) / T
+        # rate w_k = a w + c theta_i - c theta_prev; e_i = binv[i] (rf - cmd)
+        e_row = np.concatenate([binv[i], np.zeros(2), -binv[i]])
+        p_row = np.concatenate([binv[i], np.zeros(2), -b[i] * binv[i]])
+        theta_row = np.zeros(6)
+        theta_row[2 + i] = 1.0
+        # v = -kp e_b - x - kd w_k, as (state row, input row)
+        v_x = np.zeros(2 * n)
+        v_x[o + 0] = kd[i] * c
+        v_x[o + 1] = -kd[i] * a[i]
+        v_x[o + 2] = -1.0
+        v_y = -kp[i] * p_row - kd[i] * c * theta_row
+        A[o + 0] = 0.0
+        B[o + 0] = theta_row
+        A[o + 1, o + 0], A[o + 1, o + 1] = -c, a[i]
+        B[o + 1] = c * theta_row
+        A[o + 2, o + 2] = 1.0
+        B[o + 2] = ki[i] * T * e_row
+        # u = b0 v + s1; s1' = (b1 - a1 b0) v - a1 s1 + s2; s2' = (b2 - a2 b0) v - a2 s1
+        s1, s2 = o + 3, o + 4
+        C[i] = f.b0[i] * v_x
+        C[i, s1] += 1.0
+        D[i] = f.b0[i] * v_y
+        g1, g2 = f.b1[i] - f.a1[i] * f.b0[i], f.b2[i] - f.a2[i] * f.b0[i]
+        A[s1] += g1 * v_x
+        A[s1, s1] += -f.a1[i]
+        A[s1, s2] += 1.0
+        B[s1] = g1 * v_y
+        A[s2] += g2 * v_x
+        A[s2, s1] += -f.a2[i]
+        B[s2] = g2 * v_y
+    names = tuple(f'{name}.{axis}' for axis in AXES for name in STATE_NAMES)
+    return LinearController(A, B, C, D, names)
+
+
+def state_vector(state: ControllerState) -> np.ndarray:
+    """The linear model's state vector of a controller state (theta_prev NaN taken as 0)."""
+    theta = np.nan_to_num(state.theta_prev)
+    return np.concatenate([[theta[i], state.rate[i], state.integral[i], state.rolloff[i, 0],
+                            state.rolloff[i, 1]] for i in range(2)])
+
+
+def _pair(name: str, values) -> np.ndarray:
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise MeasurementError(f'{name}: {values!r} is not two numbers') from None
+    if array.shape != (2,):
+        raise MeasurementError(f'{name}: got shape {array.shape} ({values!r}); expected 2 '
+                               'components')
+    return array
