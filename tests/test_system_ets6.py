@@ -1,7 +1,7 @@
 """The default ETS-VI system on real topics, real processes and real Fast DDS.
 
-One recorded 40 s run of ros2_ws/config/systems/ets6.yaml (1 N m for 0.4 s at 1 s, a 0.05 deg
-ADCS step at 20 s) serves the contract and closed-loop tests; shorter runs compare process,
+One recorded 40 s run of ros2_ws/config/systems/ets6.yaml (a 0.05 deg ADCS step at 1 s, 1 N m
+for 0.4 s about body x at 10 s) serves the contract and closed-loop tests; shorter runs compare process,
 composed and two-host runs for bit-for-bit equality."""
 
 import math
@@ -105,22 +105,19 @@ def test_frames_and_units_are_those_of_the_contract(default_run):
 def test_closed_loop_keeps_the_beam_within_0_015_deg_after_the_disturbance(default_run):
     figures = pointing_figures(load_series(default_run.bag))
     (disturbance,) = figures['disturbances']
-    assert disturbance['start_s'] == pytest.approx(1.0)
+    assert disturbance['start_s'] == pytest.approx(10.0)
     assert disturbance['duration_s'] == pytest.approx(0.4)
-    series = load_series(default_run.bag)
-    before_step = (series['beam'].time >= 1.0) & (series['beam'].time < 20.0)
-    error = np.degrees(np.linalg.norm(series['beam'].values[before_step], axis=1))
-    assert error.max() < 0.015
-    assert error.max() > 1e-6            # the disturbance did reach the beam
+    assert disturbance['peak_error_deg'] < 0.015
+    assert disturbance['peak_error_deg'] > 1e-4         # the disturbance did reach the beam
 
 
-def test_the_0_05_deg_adcs_step_settles_within_5_percent_in_10_s(default_run):
-    # criterion: |beam - command| <= 5 % of the step (0.0025 deg) for good, within 10 s
+def test_the_0_05_deg_adcs_step_settles_within_5_percent_in_4_s(default_run):
+    # criterion: |beam - command| <= 5 % of the step (0.0025 deg) for good, within 4 s
     figures = pointing_figures(load_series(default_run.bag))
     (step,) = figures['steps']
-    assert step['time_s'] == pytest.approx(20.0)
+    assert step['time_s'] == pytest.approx(1.0)
     assert step['size_deg'] == pytest.approx(0.05, rel=1e-9)
-    assert step['settling_time_s'] is not None and step['settling_time_s'] < 10.0
+    assert step['settling_time_s'] is not None and step['settling_time_s'] < 4.0
 
 
 def assert_same_streams(first_bag, second_bag, duration=8.0):

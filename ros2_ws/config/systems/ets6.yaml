@@ -1,5 +1,5 @@
 # The default ETS-VI system: the representative plant, all sensors, ACS and ADCS, the default
-# scenario (1 N m for 0.4 s about body x at 1 s; 0.05 deg ADCS step at 20 s).
+# scenario (0.05 deg ADCS step at 1 s; 1 N m for 0.4 s about body x at 10 s).
 #   apcs-launch ros2_ws/config/systems/ets6.yaml --duration 40 --record out/bag
 # Rates: dynamics 1 kHz, truth and /clock 100 Hz, gyro / RF / APM sensors 100 Hz, earth sensor
 # 10 Hz, ADCS 100 Hz, ACS 10 Hz, scenario 100 Hz.

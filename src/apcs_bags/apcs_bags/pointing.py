@@ -102,13 +102,17 @@ def pointing_figures(series: dict[str, Series]) -> dict:
         'disturbances': [],
         'steps': [],
     }
-    for start, end in _pulses(series['disturbance']):
-        after = beam.time >= start
+    pulses = _pulses(series['disturbance'])
+    steps = _steps(series['command'])
+    for start, end in pulses:
+        # from the pulse to the next step command (or the end): the disturbance's own effect
+        later = [when for when, _ in steps if when > start]
+        after = (beam.time >= start) & (beam.time < (later[0] if later else np.inf))
         figures['disturbances'].append({
             'start_s': float(start), 'duration_s': float(end - start),
             'peak_error_deg': float(magnitude[after].max()) if after.any() else None,
             'within_budget': bool(magnitude[after].max() <= BUDGET_DEG) if after.any() else None})
-    for when, size in _steps(series['command']):
+    for when, size in steps:
         size_deg = float(np.degrees(np.linalg.norm(size)))
         tolerance = max(SETTLE_FRACTION * size_deg, SETTLE_FLOOR_DEG)
         after = beam.time >= when

@@ -78,22 +78,22 @@ def frequency_response(system: StateSpace, omega: np.ndarray) -> np.ndarray:
 
 
 def natural_frequencies(asm: Assembly, locked: tuple[str, ...] = ()) -> np.ndarray:
-    """Undamped natural frequencies [rad/s] of the free structure, ascending, rigid-body
-    modes (zero stiffness) included as zeros.
+    """Undamped natural frequencies [rad/s] of the structure with its free body DOFs (body
+    translation included when free), ascending, rigid-body modes included as zeros.
 
     Args:
         locked: generalised coordinate names held at zero (e.g. 'theta_AS.mirror' to lock the
             subreflector drive); their rows and columns are removed (a rigid constraint).
     """
-    keep_q = [i for i, name in enumerate(asm.coordinate_names) if name not in locked]
     unknown = sorted(set(locked) - set(asm.coordinate_names))
     if unknown:
         raise ValueError(f'cannot lock {unknown}: not coordinates of the plant '
                          f'{list(asm.coordinate_names)}')
-    keep_v = [asm.velocity_index(i) for i in keep_q]
-    M = asm.M[np.ix_(keep_v, keep_v)]
-    K = asm.K[np.ix_(keep_q, keep_q)]
-    eigenvalues = scipy.linalg.eigh(K, M, eigvals_only=True)
+    locked_v = {asm.velocity_index(asm.coordinate_names.index(name)) for name in locked}
+    keep = [i for i in range(asm.nv) if i not in locked_v]
+    stiffness = asm.E.T @ asm.K @ asm.E       # over the velocities: zero for translation
+    eigenvalues = scipy.linalg.eigh(stiffness[np.ix_(keep, keep)], asm.M[np.ix_(keep, keep)],
+                                    eigvals_only=True)
     return np.sqrt(np.clip(eigenvalues, 0.0, None))
 
 
