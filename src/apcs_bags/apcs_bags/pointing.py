@@ -5,7 +5,8 @@
 The pointing error is truth/beam minus adcs/command (the beam's deviation from where it was
 commanded to point), in degrees. Figures: peak and RMS of |error| over the run and after each
 disturbance pulse, against the paper's 0.015 deg total budget; for each step of adcs/command,
-the settling time (error within 5 % of the step, or 1e-4 deg if larger, for good).
+the settling time (error within 5 % of the step, or 1e-4 deg if larger, for good, until the
+next step or disturbance).
 """
 
 from __future__ import annotations
@@ -115,25 +116,33 @@ def pointing_figures(series: dict[str, Series]) -> dict:
     for when, size in steps:
         size_deg = float(np.degrees(np.linalg.norm(size)))
         tolerance = max(SETTLE_FRACTION * size_deg, SETTLE_FLOOR_DEG)
-        after = beam.time >= when
+        # until the next event (another step or a disturbance pulse), which starts a new story
+        later = [t for t in [w for w, _ in steps] + [start for start, _ in pulses] if t > when]
+        after = (beam.time >= when) & (beam.time < (min(later) if later else np.inf))
         outside = np.flatnonzero(after & (magnitude > tolerance))
-        settled_at = beam.time[outside[-1] + 1] if outside.size and outside[-1] + 1 < beam.time.size \
-            else (when if not outside.size else None)
+        last = np.flatnonzero(after)[-1] if after.any() else -1
+        if not outside.size:
+            settled_at = when
+        elif outside[-1] < last:
+            settled_at = beam.time[outside[-1] + 1]
+        else:
+            settled_at = None                     # still outside at the end of its window
         figures['steps'].append({
             'time_s': float(when), 'size_deg': size_deg, 'tolerance_deg': tolerance,
             'settling_time_s': None if settled_at is None else float(settled_at - when),
-            'settled': bool(settled_at is not None and outside.size < np.count_nonzero(after))})
+            'settled': settled_at is not None})
     return figures
 
 
 def report(figures: dict) -> str:
     lines = [f'pointing error (truth/beam - adcs/command) over {figures["duration_s"]:.1f} s:',
-             f'  peak {figures["peak_error_deg"]:.5f} deg, RMS {figures["rms_error_deg"]:.5f} deg'
-             f' (budget {figures["budget_deg"]} deg: '
-             f'{"within" if figures["within_budget"] else "EXCEEDED"})']
+             f'  whole run, command step transients included: peak '
+             f'{figures["peak_error_deg"]:.5f} deg, RMS {figures["rms_error_deg"]:.5f} deg']
     for d in figures['disturbances']:
+        verdict = 'within' if d['within_budget'] else 'EXCEEDS'
         lines.append(f'  disturbance at {d["start_s"]:.2f} s for {d["duration_s"]:.2f} s: peak '
-                     f'error after it {d["peak_error_deg"]:.5f} deg')
+                     f'error after it {d["peak_error_deg"]:.5f} deg ({verdict} the '
+                     f'{figures["budget_deg"]} deg budget)')
     for s in figures['steps']:
         settle = ('not settled' if s['settling_time_s'] is None else
                   f'settled within {s["tolerance_deg"]:.2g} deg after {s["settling_time_s"]:.2f} s')
