@@ -164,10 +164,11 @@ class DynamicsNode(Node):
         while self.exit_code is None:
             t = sim.t_ns
             if t >= self._end:
-                self._finish()
+                if not self._behind(t, 0):     # observers have caught up: nothing is cut off
+                    self._finish()
                 return
             if (self._schedule.missing(t) or (t == 0 and not self._observers_ready())
-                    or self._behind(t)):
+                    or self._behind(t, self._window)):
                 return                      # wait: a callback or the watchdog calls again
             self._progress_waiting_since = None
             for topic, msg in self._schedule.take(t).items():
@@ -194,9 +195,9 @@ class DynamicsNode(Node):
                                     msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
         self._advance()
 
-    def _behind(self, t: int) -> bool:
-        """True while an observer lags more than progress_window behind t."""
-        if self._progress and t - min(self._progress.values()) > self._window:
+    def _behind(self, t: int, window: int) -> bool:
+        """True while an observer lags more than ``window`` [ns] behind t."""
+        if self._progress and t - min(self._progress.values()) > window:
             if self._progress_waiting_since is None:
                 self._progress_waiting_since = time.monotonic()
             return True
