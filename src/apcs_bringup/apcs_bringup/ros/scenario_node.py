@@ -14,7 +14,7 @@ from rosgraph_msgs.msg import Clock
 
 from apcs_common.errors import ConfigurationError
 from apcs_common.lockstep import TickGate, period_ns
-from apcs_common.ros.convert import diagnostic_array, vector3_stamped
+from apcs_common.ros.convert import diagnostic_array, stamp_ns, vector3_stamped
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -29,18 +29,24 @@ class ScenarioNode(Node):
         if not path:
             raise ConfigurationError('parameter scenario_file is empty; expected a path')
         self._scenario = load_scenario(path)
-        self._gate = TickGate(['clock'], period_ns(self._scenario.period, name='period'))
+        tick_topic = self.declare_parameter('tick_topic', '/clock', ParameterDescriptor(
+            description="topic it ticks on: '/clock' or a truth topic (Vector3Stamped)")).value
+        self._gate = TickGate(['tick'], period_ns(self._scenario.period, name='period'))
         self._pubs = {topic: self.create_publisher(Vector3Stamped, topic, LOCKSTEP_QOS)
                       for topic in ('disturbance/torque', 'adcs/command')}
-        self.create_subscription(Clock, '/clock', self._on_clock, LOCKSTEP_QOS)
+        if tick_topic == '/clock':
+            self.create_subscription(Clock, '/clock', lambda m: self._on_tick(
+                m.clock.sec * 1_000_000_000 + m.clock.nanosec), LOCKSTEP_QOS)
+        else:
+            self.create_subscription(Vector3Stamped, tick_topic, lambda m: self._on_tick(
+                stamp_ns(m.header)), LOCKSTEP_QOS)
         diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
         diagnostics.publish(diagnostic_array(0, self.get_name(), [
             ('OK', 'started', f'scenario {self._scenario.name}: '
              f'{len(self._scenario.events)} events, period {self._scenario.period:g} s', {})]))
 
-    def _on_clock(self, msg: Clock) -> None:
-        t = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
-        for tick, _ in self._gate.add('clock', t, None):
+    def _on_tick(self, t: int) -> None:
+        for tick, _ in self._gate.add('tick', t, None):
             for topic, pub in self._pubs.items():
                 frame = 'body' if topic == 'disturbance/torque' else 'beam'
                 value = self._scenario.value(topic, tick)

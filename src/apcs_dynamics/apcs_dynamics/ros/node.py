@@ -73,6 +73,8 @@ class DynamicsNode(Node):
         self._progress_waiting_since: float | None = None
         truth_periods = {name: p(f'truth.{name}_period', 0.01, f'period of truth/{name}', 's')
                          for name in TRUTH}
+        clock_period = period_ns(p('clock_period', 0.01, 'period of /clock', 's'), step,
+                                 'clock_period')
         if self._mode not in ('lockstep', 'realtime'):
             raise ModelError(f"mode {self._mode!r} unknown; expected 'lockstep' or 'realtime'")
         if self._on_timeout not in ('hold', 'stop'):
@@ -94,6 +96,7 @@ class DynamicsNode(Node):
                                for name, value in truth_periods.items()}
         if not self._sim.drive_axes:
             self._truth_periods.pop('apm')
+        self._publish_periods = {**self._truth_periods, 'clock': clock_period}
         self._latest: dict[str, np.ndarray] = {}
         self._problems: list[tuple] = []
         self.exit_code: int | None = None
@@ -216,7 +219,7 @@ class DynamicsNode(Node):
         return True
 
     def _next_truth(self, t: int) -> int:
-        return min((t // period + 1) * period for period in self._truth_periods.values())
+        return min((t // period + 1) * period for period in self._publish_periods.values())
 
     def _on_watchdog(self) -> None:
         t = self._sim.t_ns
@@ -268,12 +271,16 @@ class DynamicsNode(Node):
     # -- outputs -----------------------------------------------------------------------------
     def _publish_truth(self) -> None:
         t = self._sim.t_ns
-        due = [name for name, period in self._truth_periods.items() if t % period == 0]
+        due = [name for name, period in self._publish_periods.items() if t % period == 0]
+        if not due:
+            return
+        stamp = time_msg(t)
+        if 'clock' in due:
+            self._clock_pub.publish(ClockMsg(clock=stamp))
+            due.remove('clock')
         if not due:
             return
         truth = self._sim.truth()
-        stamp = time_msg(t)
-        self._clock_pub.publish(ClockMsg(clock=stamp))
         for name in due:
             self._truth_pubs[name].publish(self._truth_message(name, truth, stamp))
 
