@@ -1,11 +1,7 @@
-"""Install script of the apcs_bringup package (ament_python): colcon on ROS 2 Jazzy, or pip.
+"""Install script of apcs_bringup (ament_python): pip or colcon; see README "Layout".
 
-Where the console scripts go: colcon honours setup.cfg and puts them in
-``install/apcs_bringup/lib/apcs_bringup/``, where ``ros2 run`` looks. pip (``pip install -e`` as
-scripts/bootstrap does, or ``pip install``) builds a PEP 660 editable wheel or a plain wheel;
-both ignore setup.cfg's script directories, so the scripts land on the virtual environment's
-PATH (``.venv/bin``). An editable pip install does not install ``data_files`` (the ament
-index marker and package.xml); a plain one does.
+pip puts the console scripts in the environment's bin; colcon, honouring setup.cfg, in
+install/apcs_bringup/lib/apcs_bringup/ where ros2 run looks.
 """
 
 from setuptools import find_packages, setup
