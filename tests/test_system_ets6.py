@@ -143,3 +143,95 @@ def test_nodes_composed_in_one_process_record_the_same_data(reference_run, tmp_p
     assert composed.returncode == 0, composed.output[-5000:]
     assert 'container' in composed.output
     assert_same_streams(reference_run.bag, composed.bag)
+
+
+# An ADCS written from docs/LOCKSTEP.md alone (rclpy and standard messages only): at each 10 ms
+# tick, once sensors/rf, sensors/apm and adcs/command stamped t have arrived, publish one
+# adcs/torque stamped t. Its law is a plain PID per drive axis on the drive-equivalent beam
+# error (K_B^-1 (rf - command), K_B from ets6.yaml: apm_az steers beam y, apm_el beam x), with
+# the rate from the APM angle difference; the integral removes the offset of the flexure.
+REPLACEMENT_ADCS = '''
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy
+from geometry_msgs.msg import Vector3Stamped
+from sensor_msgs.msg import JointState
+
+QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
+                 durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                 history=HistoryPolicy.KEEP_LAST, depth=100)
+PERIOD_NS, DT, K_B = 10_000_000, 0.01, 0.3501642
+I_AS, K_P = 0.11256, 0.0111
+WN, ZETA = 1.0, 0.7
+P = 0.3
+KP, KD = I_AS * (WN * WN + 2 * ZETA * WN * P) - K_P, I_AS * (2 * ZETA * WN + P)
+KI = I_AS * WN * WN * P
+
+rclpy.init()
+node = Node('adcs')
+pub = node.create_publisher(JointState, 'adcs/torque', QOS)
+inbox = {}
+state = {'next': 0, 'last': None, 'integral': {'apm_az': 0.0, 'apm_el': 0.0}}
+
+def stamp(msg):
+    return msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+
+def offer(name, msg):
+    t = stamp(msg)
+    if t < state['next'] or t % PERIOD_NS:
+        return
+    inbox.setdefault(t, {}).setdefault(name, msg)
+    while len(inbox.get(state['next'], {})) == 3:
+        tick = state['next']
+        got = inbox.pop(tick)
+        rf, apm, cmd = got['rf'], got['apm'], got['cmd']
+        angle = dict(zip(apm.name, apm.position))
+        error = {'apm_az': (rf.vector.y - cmd.vector.y) / K_B,
+                 'apm_el': (rf.vector.x - cmd.vector.x) / K_B}
+        last = state['last'] or angle
+        for a in error:
+            state['integral'][a] += error[a] * DT
+        out = JointState()
+        out.header.stamp = rf.header.stamp
+        out.name = ['apm_az', 'apm_el']
+        out.effort = [-KP * error[a] - KI * state['integral'][a] - KD * (angle[a] - last[a]) / DT
+                      for a in out.name]
+        pub.publish(out)
+        state['last'] = angle
+        state['next'] = tick + PERIOD_NS
+
+node.create_subscription(Vector3Stamped, 'sensors/rf', lambda m: offer('rf', m), QOS)
+node.create_subscription(JointState, 'sensors/apm', lambda m: offer('apm', m), QOS)
+node.create_subscription(Vector3Stamped, 'adcs/command', lambda m: offer('cmd', m), QOS)
+try:
+    rclpy.spin(node)
+except KeyboardInterrupt:
+    pass
+'''
+
+
+def test_an_adcs_written_from_the_documented_rule_alone_closes_the_loop(tmp_path):
+    import sys
+    import yaml
+    script = tmp_path / 'my_adcs.py'
+    script.write_text(REPLACEMENT_ADCS)
+    data = yaml.safe_load(SYSTEM.read_text())
+    for node in data['nodes']:
+        for key in ('plant_file', 'scenario_file'):
+            if key in node.get('parameters', {}):
+                node['parameters'][key] = str((SYSTEM.parent / node['parameters'][key]).resolve())
+        if 'params_file' in node:
+            node['params_file'] = str((SYSTEM.parent / node['params_file']).resolve())
+        if node['name'] == 'adcs':
+            node.update(executable=sys.executable, args=[str(script)])
+            node.pop('component', None)
+            node.pop('params_file', None)
+    system = tmp_path / 'system.yaml'
+    system.write_text(yaml.safe_dump(data))
+    run = launch(system, '--duration', '20', record=tmp_path / 'bag', timeout=240)
+    assert run.returncode == 0, run.output[-5000:]
+    figures = pointing_figures(load_series(tmp_path / 'bag'))
+    (step,) = figures['steps']
+    assert step['settling_time_s'] is not None and step['settling_time_s'] < 9.0
+    (disturbance,) = figures['disturbances']
+    assert disturbance['peak_error_deg'] < 0.015
