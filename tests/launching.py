@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import signal
 import subprocess
 import sys
 from collections import defaultdict
@@ -64,3 +65,48 @@ def dynamics_node(plant: str, **parameters) -> dict:
             'component': 'apcs_dynamics.ros.node:DynamicsNode',
             'parameters': {'plant_file': str(REPO / 'ros2_ws/config/plants' / plant),
                            **parameters}}
+
+
+class NodeProcess:
+    """One node's console script run as a subprocess on a private domain, output to a log.
+
+    Args:
+        script: console script name (found beside this Python).
+        namespace: the node's namespace.
+        parameters: ``name:=value`` strings for ``-p``.
+        log: file for the node's output.
+        domain: its ROS_DOMAIN_ID.
+    """
+
+    STOP_TIMEOUT_S = 10.0
+
+    def __init__(self, script: str, namespace: str, parameters: list[str], log: Path,
+                 domain: int):
+        from apcs_common.environment import ensure_dds_environment
+        env = dict(os.environ)
+        ensure_dds_environment(env)
+        env['ROS_DOMAIN_ID'] = str(domain)
+        args = [str(BIN / script), '--ros-args', '-r', f'__ns:={namespace}']
+        for parameter in parameters:
+            args += ['-p', parameter]
+        self.log = log
+        with open(log, 'w') as out:
+            self.process = subprocess.Popen(args, env=env, cwd=REPO, stdout=out,
+                                            stderr=subprocess.STDOUT, text=True)
+
+    def output(self) -> str:
+        return self.log.read_text(errors='replace')
+
+    def stop(self) -> int | None:
+        """SIGINT (the node's clean shutdown), then kill; the exit status of the SIGINT."""
+        if self.process.poll() is not None:
+            return self.process.returncode
+        self.process.send_signal(signal.SIGINT)
+        try:
+            return self.process.wait(timeout=self.STOP_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            return None
+        finally:
+            if self.process.poll() is None:
+                self.process.kill()
+                self.process.wait()

@@ -13,9 +13,6 @@ from __future__ import annotations
 
 import math
 import os
-import signal
-import subprocess
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -37,6 +34,7 @@ from apcs_adcs.controller import AdcsController  # noqa: E402
 from apcs_adcs.params import AdcsParams  # noqa: E402
 from apcs_common.ros.convert import joint_state, stamp_ns, vector3_stamped  # noqa: E402
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS  # noqa: E402
+from launching import NodeProcess  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 DOMAIN_ID = 200 + os.getpid() % 30
@@ -45,7 +43,6 @@ MS = 1_000_000
 N_TICKS = 40                   # ticks 0 .. 0.4 s on the node's 10 ms grid
 START_TIMEOUT_S = 15.0         # process start and discovery
 TICK_TIMEOUT_S = 5.0           # answer to one tick
-STOP_TIMEOUT_S = 5.0
 QUIET_S = 0.2                  # how long a tick that must not be answered yet is watched
 HELD_TICK = 3                  # its command comes last, after QUIET_S
 DROPOUT_TICKS = (20, 21)       # sensors/rf NaN
@@ -91,41 +88,6 @@ def expected_torques() -> np.ndarray:
     return np.array(out)
 
 
-def executable() -> str:
-    beside = Path(sys.executable).with_name('apcs-adcs')
-    return str(beside if beside.exists() else REPO / '.venv' / 'bin' / 'apcs-adcs')
-
-
-class NodeProcess:
-    """``apcs-adcs`` in NAMESPACE with use_sim_time; output to a log file."""
-
-    def __init__(self, log: Path):
-        env = dict(os.environ)
-        ensure_dds_environment(env)
-        env['ROS_DOMAIN_ID'] = str(DOMAIN_ID)
-        self.log = log
-        with open(log, 'w') as out:
-            self.process = subprocess.Popen(
-                [executable(), '--ros-args', '-r', f'__ns:={NAMESPACE}',
-                 '-p', 'use_sim_time:=true'],
-                env=env, cwd=REPO, stdout=out, stderr=subprocess.STDOUT, text=True)
-
-    def output(self) -> str:
-        return self.log.read_text(errors='replace')
-
-    def stop(self) -> int | None:
-        """SIGINT (the node's clean shutdown), then kill; the exit status of the SIGINT."""
-        if self.process.poll() is not None:
-            return self.process.returncode
-        self.process.send_signal(signal.SIGINT)
-        try:
-            return self.process.wait(timeout=STOP_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            return None
-        finally:
-            if self.process.poll() is None:
-                self.process.kill()
-                self.process.wait()
 
 
 class Run:
@@ -150,7 +112,8 @@ def run(tmp_path_factory) -> Run:
     node = rclpy.create_node('adcs_node_test', context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
-    process = NodeProcess(tmp_path_factory.mktemp('adcs') / 'node.log')
+    process = NodeProcess('apcs-adcs', NAMESPACE, ['use_sim_time:=true'],
+                          tmp_path_factory.mktemp('adcs') / 'node.log', DOMAIN_ID)
 
     def wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
         deadline = time.monotonic() + timeout

@@ -130,6 +130,6 @@ def test_nan_and_out_of_range_commands_are_rejected_reported_and_not_integrated(
     run = launch(acs_system(tmp_path, controller=controller), '--duration', '1',
                  record=tmp_path / 'bag')
     assert run.returncode == 0, run.output
-    assert f'rejected /apcs/acs/torque stamped 0.500000 s' in run.output and text in run.output
+    assert 'rejected /apcs/acs/torque stamped 0.500000 s' in run.output and text in run.output
     bag = read_bag(run.bag)
     np.testing.assert_array_equal(rates_of(bag), expected_rates(0.01, 1.0))

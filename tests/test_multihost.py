@@ -6,11 +6,11 @@ import os
 import shutil
 import subprocess
 import signal
-import time
+
 
 import pytest
 
-from launching import BIN, REPO, domain_id, launch
+from launching import BIN, domain_id, launch
 from test_system_ets6 import SYSTEM, assert_same_streams
 
 HOSTS = ('10.231.77.1', '10.231.77.2')     # inside the test's own namespaces only

@@ -10,9 +10,6 @@ reproducible through ROS). Every wait has a timeout and the subprocess is killed
 from __future__ import annotations
 
 import os
-import signal
-import subprocess
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -36,6 +33,7 @@ from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS  # noqa: E402
 from apcs_sensors.kinds import DEG, KINDS  # noqa: E402
 from apcs_sensors.model import SensorModel  # noqa: E402
 from apcs_sensors.params import params_from_values  # noqa: E402
+from launching import NodeProcess  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 DOMAIN_ID = 100 + os.getpid() % 100
@@ -43,7 +41,6 @@ MS = 1_000_000
 N_TICKS = 50                      # ticks 0 .. 0.5 s on the 10 ms grid
 START_TIMEOUT_S = 20.0            # process start and discovery
 TICK_TIMEOUT_S = 5.0              # answer to one tick
-STOP_TIMEOUT_S = 5.0
 PERIOD_MS = {'earth': 100, 'gyro': 10, 'rf': 10, 'apm': 10}
 OUTPUT_TOPIC = {'earth': 'sensors/attitude', 'gyro': 'sensors/gyro', 'rf': 'sensors/rf',
                 'apm': 'sensors/apm'}
@@ -113,42 +110,6 @@ TRUTH_TYPE = {'earth': QuaternionStamped, 'gyro': Vector3Stamped, 'rf': Vector3S
 
 # --- processes and waiting ----------------------------------------------------------------------
 
-def executable() -> str:
-    beside = Path(sys.executable).with_name('apcs-sensors')
-    return str(beside if beside.exists() else REPO / '.venv' / 'bin' / 'apcs-sensors')
-
-
-class NodeProcess:
-    """``apcs-sensors`` in ``namespace`` with ``-p`` parameters; output to a log file."""
-
-    def __init__(self, namespace: str, parameters: list[str], log: Path):
-        env = dict(os.environ)
-        ensure_dds_environment(env)
-        env['ROS_DOMAIN_ID'] = str(DOMAIN_ID)
-        args = [executable(), '--ros-args', '-r', f'__ns:={namespace}']
-        for parameter in parameters:
-            args += ['-p', parameter]
-        self.log = log
-        with open(log, 'w') as out:
-            self.process = subprocess.Popen(args, env=env, cwd=REPO, stdout=out,
-                                            stderr=subprocess.STDOUT, text=True)
-
-    def output(self) -> str:
-        return self.log.read_text(errors='replace')
-
-    def stop(self) -> int | None:
-        """SIGINT (the node's clean shutdown), then kill; the exit status of the SIGINT."""
-        if self.process.poll() is not None:
-            return self.process.returncode
-        self.process.send_signal(signal.SIGINT)
-        try:
-            return self.process.wait(timeout=STOP_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            return None
-        finally:
-            if self.process.poll() is None:
-                self.process.kill()
-                self.process.wait()
 
 
 class Ros:
@@ -221,7 +182,8 @@ def run(ros, tmp_path_factory) -> Run:
     subscriptions.append(node.create_subscription(
         DiagnosticArray, '/diagnostics', lambda msg: result.diagnostics.extend(
             (stamp_ns(msg.header), status) for status in msg.status), DIAGNOSTICS_QOS))
-    process = NodeProcess(namespace, PARAMETERS, tmp_path_factory.mktemp('sensors') / 'node.log')
+    process = NodeProcess('apcs-sensors', namespace, PARAMETERS,
+                          tmp_path_factory.mktemp('sensors') / 'node.log', DOMAIN_ID)
     try:
         ros.wait_for(lambda: all(p.get_subscription_count() >= 1 for p in publishers.values())
                      and all(node.count_publishers(f'{namespace}/{t}') >= 1
@@ -349,8 +311,8 @@ def apm_only(ros, tmp_path_factory):
                                  LOCKSTEP_QOS),
         node.create_subscription(DiagnosticArray, '/diagnostics',
                                  lambda msg: diagnostics.extend(msg.status), DIAGNOSTICS_QOS)]
-    process = NodeProcess(namespace, ['use_sim_time:=true', 'sensors:=[apm]'],
-                          tmp_path_factory.mktemp('apm') / 'node.log')
+    process = NodeProcess('apcs-sensors', namespace, ['use_sim_time:=true', 'sensors:=[apm]'],
+                          tmp_path_factory.mktemp('apm') / 'node.log', DOMAIN_ID)
     try:
         ros.wait_for(lambda: publisher.get_subscription_count() >= 1
                      and node.count_publishers(f'{namespace}/sensors/apm') >= 1
@@ -388,8 +350,8 @@ def test_a_malformed_truth_message_gives_nan_and_one_error_on_diagnostics(apm_on
 
 
 def test_a_bad_parameter_stops_the_node_with_status_2_naming_it(tmp_path):
-    process = NodeProcess('/apcs_test_bad', ['gyro.noise:=[1.0e-5, -1.0, 0.0]'],
-                          tmp_path / 'log')
+    process = NodeProcess('apcs-sensors', '/apcs_test_bad', ['gyro.noise:=[1.0e-5, -1.0, 0.0]'],
+                          tmp_path / 'log', DOMAIN_ID)
     try:
         status = process.process.wait(timeout=START_TIMEOUT_S)
     finally:

@@ -6,7 +6,6 @@ composed and two-host runs for bit-for-bit equality."""
 
 import math
 
-import numpy as np
 import pytest
 
 from apcs_bags.bag import read_raw

@@ -27,7 +27,7 @@ from apcs_common.ros.convert import (diagnostic_array, joint_values, stamp_ns, t
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
-from ..errors import ApcsError, ModelError
+from ..errors import ModelError
 from ..plant import Plant
 from ..schedule import InputSchedule, RequiredInput
 from ..simulator import Simulator
