@@ -35,6 +35,7 @@ from apcs_common.errors import ApcsError
 from .system import NodeSpec, System, load_system
 
 GRACE_S = 5.0
+DRAIN_S = 1.0        # the recorder's time to write what is still in flight
 EXIT_NODE_FAILED = 1
 EXIT_CONFIGURATION = 2
 
@@ -217,7 +218,19 @@ def run_system(system: System, duration: float | None = None, compose: bool = Fa
 
 
 def shutdown(processes: list[Process]) -> None:
-    """SIGINT every process, then SIGTERM and SIGKILL to those that do not stop in time."""
+    """Stop every process: the recorder last, after a drain, so that what the others sent is
+    written; each gets SIGINT, then SIGTERM and SIGKILL if it does not stop in time."""
+    recorders = [p for p in processes if p.label == 'recorder']
+    others = [p for p in processes if p.label != 'recorder']
+    _stop(others)
+    if recorders and any(p.popen.poll() is None for p in recorders):
+        time.sleep(DRAIN_S)
+    _stop(recorders)
+    for process in processes:
+        process.join_output()
+
+
+def _stop(processes: list[Process]) -> None:
     for number in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
         alive = [p for p in processes if p.popen.poll() is None]
         if not alive:
@@ -227,8 +240,6 @@ def shutdown(processes: list[Process]) -> None:
         deadline = time.monotonic() + GRACE_S
         while time.monotonic() < deadline and any(p.popen.poll() is None for p in alive):
             time.sleep(0.05)
-    for process in processes:
-        process.join_output()
 
 
 def main(argv: list[str] | None = None) -> int:
