@@ -192,11 +192,12 @@ def test_stored_wheel_momentum_makes_the_rates_precess_as_the_analytic_solution(
     rate = h / j
     np.testing.assert_allclose(x[model.nu], [w0 * np.cos(rate * t), w0 * np.sin(rate * t), 0.0],
                                atol=1e-10)
-    # the linear model has no gyroscopic term: the rate stays about x
+    # the linear model carries omega x h0 linearised, which is this whole solution: it agrees
     x_lin = plant.zoh().initial_state()
     x_lin[3:6] = [w0, 0.0, 0.0]
     x_lin = plant.zoh().step(x_lin, u, t)
-    np.testing.assert_allclose(x_lin[3:6], [w0, 0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(x_lin[3:6], [w0 * np.cos(rate * t), w0 * np.sin(rate * t), 0.0],
+                               atol=1e-12)
 
 
 @pytest.mark.parametrize('dt', [0.0, -1e-3, float('nan'), float('inf')])

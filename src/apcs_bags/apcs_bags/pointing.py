@@ -107,8 +107,8 @@ def pointing_figures(series: dict[str, Series]) -> dict:
     steps = _steps(series['command'])
     for start, end in pulses:
         # from the pulse to the next step command (or the end): the disturbance's own effect
-        later = [when for when, _ in steps if when > start]
-        after = (beam.time >= start) & (beam.time < (later[0] if later else np.inf))
+        later = [when for when, _ in steps if when > start] + [s for s, _ in pulses if s > start]
+        after = (beam.time >= start) & (beam.time < (min(later) if later else np.inf))
         figures['disturbances'].append({
             'start_s': float(start), 'duration_s': float(end - start),
             'peak_error_deg': float(magnitude[after].max()) if after.any() else None,
@@ -139,6 +139,9 @@ def report(figures: dict) -> str:
              f'  whole run, command step transients included: peak '
              f'{figures["peak_error_deg"]:.5f} deg, RMS {figures["rms_error_deg"]:.5f} deg']
     for d in figures['disturbances']:
+        if d['peak_error_deg'] is None:
+            lines.append(f'  disturbance at {d["start_s"]:.2f} s: no beam sample after it')
+            continue
         verdict = 'within' if d['within_budget'] else 'EXCEEDS'
         lines.append(f'  disturbance at {d["start_s"]:.2f} s for {d["duration_s"]:.2f} s: peak '
                      f'error after it {d["peak_error_deg"]:.5f} deg ({verdict} the '

@@ -121,11 +121,16 @@ def choose_domain_id() -> int:
     return 150 + os.getpid() % 80
 
 
+def containers_of(system: System, compose: bool) -> dict[str, tuple[str, ...]]:
+    """Container label -> composed node names (all nodes in one with ``compose``)."""
+    if compose:
+        return {'container': tuple(spec.name for spec in system.nodes)}
+    return dict(system.containers)
+
+
 def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> list[tuple[str, list[str]]]:
     """(label, command) of every process to start."""
-    containers = dict(system.containers)
-    if compose:
-        containers = {'container': tuple(spec.name for spec in system.nodes)}
+    containers = containers_of(system, compose)
     in_container = {name for members in containers.values() for name in members}
     commands = []
     for spec in system.nodes:
@@ -179,12 +184,14 @@ def run_system(system: System, duration: float | None = None, compose: bool = Fa
     try:
         for label, command in commands:
             processes.append(Process(label, command, env, fatal))
-        dynamics_label = next((label for label, command in commands
-                               if label == 'dynamics' or 'dynamics' in command[-1]), None)
+        dynamics_label = next((label for label, _ in commands if label == 'dynamics'), None)
+        if dynamics_label is None:      # composed: the container that holds the dynamics
+            dynamics_label = next((label for label, members in containers_of(system, compose)
+                                   .items() if 'dynamics' in members), None)
         dead: list[Process] = []
         while True:
             if stop.is_set():
-                status = 0
+                status = EXIT_NODE_FAILED if dead else 0
                 break
             if fatal.is_set():
                 culprit = next(p for p in processes if p.fatal_reason)
@@ -261,11 +268,17 @@ def main(argv: list[str] | None = None) -> int:
     try:
         system = load_system(args.system)
         extra: dict[str, dict] = {}
+        if args.duration is not None and not args.duration > 0:
+            raise ApcsError(f'--duration {args.duration}: expected a positive number of seconds')
+        names = {spec.name for spec in system.nodes}
         for item in args.set:
-            key, _, value = item.partition('=')
-            node, _, param = key.partition('.')
-            if not node or not param or not _:
+            key, equals, value = item.partition('=')
+            node, dot, param = key.partition('.')
+            if not (node and dot and param and equals):
                 raise ApcsError(f'--set {item!r}: expected NODE.PARAM=VALUE')
+            if node not in names:
+                raise ApcsError(f'--set {item!r}: no node {node!r} in {system.path} '
+                                f'(nodes: {sorted(names)})')
             extra.setdefault(node, {})[param] = value
         if args.record:
             system = with_recorder(system, Path(args.record).resolve(), args.storage)

@@ -3,7 +3,10 @@
 State x = [q, nu] (assembly.py), inputs u = [T_ctrl, T_dist, F_dist, T_AS]:
 
     x' = A x + B u,    y = C x + D u,
-    A = [[0, E], [-M^-1 E^T K, -M^-1 D]],   B = [[0], [M^-1 B_u]]
+    A = [[0, E], [-M^-1 E^T K, -M^-1 (D - G)]],   B = [[0], [M^-1 B_u]]
+
+with G = (h0 x) on the body rotation rows: the gyroscopic term of a stored wheel momentum h0,
+linearised about rest (the other gyroscopic terms are of second order).
 
 The ZOH step holds u over the step: x+ = Phi x + Gamma u with [Phi Gamma] the top rows of
 expm([[A, B], [0, 0]] dt), exact for any step size.
@@ -18,6 +21,7 @@ import scipy.linalg
 
 from .assembly import AXES, Assembly
 from .errors import ModelError
+from .modal import skew
 
 
 @dataclass(frozen=True)
@@ -92,6 +96,12 @@ def state_space(asm: Assembly) -> StateSpace:
     A[:nq, nq:] = asm.E
     A[nq:, :nq] = -solve @ asm.E.T @ asm.K
     A[nq:, nq:] = -solve @ asm.D
+    # the gyroscopic term linearised about rest with stored wheel momentum h0:
+    # -(omega x h0) = (h0 x) omega on the rotation rows (zero without wheels or momentum)
+    rot = list(asm.rotation_axes)
+    if asm.has_wheels and rot and np.any(asm.wheel_momentum):
+        n_rot = len(rot)
+        A[nq:, nq:nq + n_rot] += solve[:, :n_rot] @ skew(asm.wheel_momentum)[np.ix_(rot, rot)]
     B = np.zeros((nq + nv, asm.nu))
     B[nq:] = solve @ asm.B
     C, outputs = output_matrix(asm)

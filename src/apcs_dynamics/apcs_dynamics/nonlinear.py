@@ -9,8 +9,8 @@ q_flex (modal and drive coordinates), h_w (wheel momentum, body frame, if wheels
     H = (M nu)_rot + h_w (angular momentum about the body origin: body, modal, drive and
     wheel momentum),  P = (M nu)_trans (linear momentum).
 
-With the gyroscopic terms g and the quaternion kinematics linearised, this is the linear model
-of linear.py. Every nonlinear term is bilinear: a body rate (omega or v) times a linear function
+With the gyroscopic terms g linearised about rest (leaving (h0 x) omega of a stored wheel
+momentum h0) and the quaternion kinematics linearised, this is the linear model of linear.py. Every nonlinear term is bilinear: a body rate (omega or v) times a linear function
 of x. The derivative is therefore evaluated as
 
     f(x) = A x + B u + W (w (x) r),   w = nu_rigid, r = R x,

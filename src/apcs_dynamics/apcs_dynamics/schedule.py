@@ -41,7 +41,7 @@ class InputSchedule:
                     'grid of this input')
         if stamp < t_ns:
             return None          # older than the step being integrated: history, ignored
-        inp.pending[stamp] = message
+        inp.pending.setdefault(stamp, message)     # a second message with this stamp: ignored
         inp.lost = False
         return None
 

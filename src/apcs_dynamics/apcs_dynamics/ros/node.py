@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import time
 
-import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -89,8 +88,12 @@ class DynamicsNode(Node):
             raise ModelError(f'input_topics {unknown} unknown; expected some of {list(COMMANDS)}')
         if not plant_file:
             raise ModelError('parameter plant_file is empty; expected a plant file path')
-        self._sim = Simulator(Plant.from_file(plant_file), step, integrator)
-        self._end = seconds_to_ns(end, 'end_time') if end >= 0 else math.inf
+        plant = Plant.from_file(plant_file)
+        if 'adcs/torque' in topics and not plant.assembly.drive_axes:
+            raise ModelError(f'input_topics requires adcs/torque but {plant_file} has no APM '
+                             'drive axes; remove it from input_topics')
+        self._sim = Simulator(plant, step, integrator)
+        self._end = period_ns(end, step, 'end_time') if end >= 0 else math.inf
         self._limits = dict(zip(topics, limits))
         self._schedule = InputSchedule([
             RequiredInput(topic, period_ns(period, step, f'input period of {topic}'), limit)
@@ -101,8 +104,6 @@ class DynamicsNode(Node):
             self._truth_periods.pop('apm')
         periods = {**self._truth_periods, 'clock': clock_period}
         self._publish_periods = {name: periods[name] for name in PUBLISH_ORDER if name in periods}
-        self._latest: dict[str, np.ndarray] = {}
-        self._problems: list[tuple] = []
         self.exit_code: int | None = None
         self._wall_start: float | None = None     # wall time when t = 0 was left
 
@@ -117,7 +118,11 @@ class DynamicsNode(Node):
             'modes': pub(Float64MultiArray, 'truth/modes', LOCKSTEP_QOS)}
         self._mode_layout = [MultiArrayDimension(label=name, size=1, stride=1)
                              for name in self._sim.mode_names]
-        for topic, (kind, _) in COMMANDS.items():
+        # lock-step takes only the required inputs (an input applied whenever it arrives would
+        # make the run depend on timing); real-time takes every command topic
+        listened = topics if self._mode == 'lockstep' else list(COMMANDS)
+        for topic in listened:
+            kind = COMMANDS[topic][0]
             self.create_subscription(kind, topic, lambda msg, t=topic: self._on_command(t, msg),
                                      LOCKSTEP_QOS)
         for topic in self._progress:
@@ -226,6 +231,8 @@ class DynamicsNode(Node):
         return min((t // period + 1) * period for period in self._publish_periods.values())
 
     def _on_watchdog(self) -> None:
+        if self.exit_code is not None:
+            return
         t = self._sim.t_ns
         timeout = self._startup_timeout if t == 0 else self._timeout
         if t == 0 and self._observers and time.monotonic() - self._wall0 > timeout:
@@ -235,7 +242,8 @@ class DynamicsNode(Node):
             return
         waited = self._progress_waiting_since
         if waited is not None and time.monotonic() - waited > timeout:
-            lagging = [topic for topic, done in self._progress.items() if t - done > self._window]
+            window = 0 if t >= self._end else self._window
+            lagging = [topic for topic, done in self._progress.items() if t - done > window]
             self._diagnose('ERROR', 'progress', f'{lagging} fell more than '
                            f'{self._window * 1e-9:g} s behind {format_time(t)} for {timeout:g} s '
                            f'(wall); {self._on_timeout}')
@@ -253,9 +261,15 @@ class DynamicsNode(Node):
                 self.exit_code = EXIT_STOPPED
                 return
             inp.lost = True
+            self._diagnose('WARN', inp.topic, f'{self._name(inp.topic)} lost: holding its last '
+                           'valid value until it publishes again')
         self._advance()
 
     def _on_realtime(self) -> None:
+        if self.exit_code is not None:
+            return
+        if self._wall_start is None:
+            self._wall_start = self._wall0
         target = seconds_to_ns(self._factor * (time.monotonic() - self._wall0))
         step = self._sim.step_ns
         target = min(target - target % step, self._end)
@@ -312,8 +326,11 @@ class DynamicsNode(Node):
         return msg
 
     def _diagnose(self, level: str, name: str, message: str) -> None:
+        # one call site per severity (rclpy refuses a severity change at one call site)
         if level == 'ERROR':
             self.get_logger().error(message)
+        elif level == 'WARN':
+            self.get_logger().warning(message)
         else:
             self.get_logger().info(message)
         self._diag_pub.publish(diagnostic_array(self._sim.t_ns if hasattr(self, '_sim') else 0,
