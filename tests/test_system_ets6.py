@@ -5,12 +5,15 @@ for 0.4 s about body x at 10 s) serves the contract and closed-loop tests; short
 composed and two-host runs for bit-for-bit equality."""
 
 import math
+import os
+import signal
+import subprocess
 
 import pytest
 
 from apcs_bags.bag import read_raw
 from apcs_bags.pointing import load_series, pointing_figures
-from launching import REPO, launch, read_bag
+from launching import BIN, REPO, domain_id, launch, read_bag
 
 SYSTEM = REPO / 'ros2_ws/config/systems/ets6.yaml'
 NS = '/apcs'
@@ -234,3 +237,31 @@ def test_an_adcs_written_from_the_documented_rule_alone_closes_the_loop(tmp_path
     assert step['settling_time_s'] is not None and step['settling_time_s'] < 9.0
     (disturbance,) = figures['disturbances']
     assert disturbance['peak_error_deg'] < 0.015
+
+
+# Replay: the recorded sensor topics of a run, replayed into a fresh adcs node, give the
+# commands of the original run, byte for byte.
+INPUTS = ['/apcs/sensors/rf', '/apcs/sensors/apm', '/apcs/adcs/command']
+
+
+def test_replayed_sensor_streams_drive_a_fresh_adcs_to_the_original_commands(reference_run,
+                                                                             tmp_path):
+    domain = str(domain_id())
+    env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
+    adcs = subprocess.Popen([str(BIN / 'apcs-launch'), str(SYSTEM), '--domain-id', domain,
+                             '--only', 'adcs', '--record', str(tmp_path / 'bag')],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        replay = subprocess.run(
+            [str(BIN / 'apcs-replay'), str(reference_run.bag), '--topics', ','.join(INPUTS),
+             '--rate', '4', '--no-clock'], env={**env, 'ROS_DOMAIN_ID': domain},
+            capture_output=True, text=True, timeout=120)
+        assert replay.returncode == 0, replay.stdout + replay.stderr
+    finally:
+        adcs.send_signal(signal.SIGINT)
+        output, _ = adcs.communicate(timeout=60)
+    original = read_raw(reference_run.bag)['/apcs/adcs/torque']
+    replayed = read_raw(tmp_path / 'bag')['/apcs/adcs/torque']
+    ticks = 800                      # 8 s at 100 Hz; the last tick may be missing in either
+    assert len(replayed) >= ticks, output[-3000:]
+    assert replayed[:ticks] == original[:ticks]

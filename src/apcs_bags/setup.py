@@ -29,6 +29,7 @@ setup(
         'console_scripts': [
             'apcs-record = apcs_bags.ros.recorder_node:main',
             'apcs-pointing = apcs_bags.pointing:main',
+            'apcs-replay = apcs_bags.ros.replay_node:main',
         ],
     },
 )

@@ -90,3 +90,23 @@ def read_raw(path: str | Path) -> dict[str, list[bytes]]:
     except FileNotFoundError:
         raise BagError(f'{path}: not a bag (no metadata.yaml)') from None
     return topics
+
+
+def iter_raw(path: str | Path, topics: list[str] | None = None):
+    """Yield (topic, msgtype, bag timestamp [ns], serialised message) in bag time order.
+
+    Raises:
+        BagError: not a bag, or a selected topic is not in it.
+    """
+    path = Path(path)
+    try:
+        with Reader(path) as reader:
+            known = {c.topic for c in reader.connections}
+            missing = sorted(set(topics or ()) - known)
+            if missing:
+                raise BagError(f'{path}: no topic(s) {missing}; the bag has {sorted(known)}')
+            connections = [c for c in reader.connections if topics is None or c.topic in topics]
+            for connection, timestamp, data in reader.messages(connections=connections):
+                yield connection.topic, connection.msgtype, timestamp, data
+    except FileNotFoundError:
+        raise BagError(f'{path}: not a bag (no metadata.yaml)') from None

@@ -1,0 +1,110 @@
+"""apcs-replay: publish a bag's topics with their recorded timing.
+
+    apcs-replay BAG [--rate 1.0] [--topics T1,T2] [--remap FROM:=TO] [--no-clock]
+
+Messages are published serialised, unchanged, in bag order, paced so that bag time runs
+``--rate`` times faster than the wall clock (``--rate 0``: as fast as possible), with
+``/clock`` from the bag unless ``--no-clock`` (the bag's own /clock messages, or, when /clock
+is not among the replayed topics, one /clock per distinct bag timestamp). The lock-step QoS
+is used, so a node written to docs/LOCKSTEP.md consumes a replay exactly as a live run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import time
+
+from apcs_common.environment import ensure_dds_environment
+from apcs_common.errors import ApcsError
+
+from ..bag import BagError, iter_raw
+
+
+def message_class(msgtype: str):
+    package, _, name = msgtype.partition('/msg/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str],
+           clock: bool, start_delay: float = 1.0) -> int:
+    ensure_dds_environment()
+    import rclpy
+    from builtin_interfaces.msg import Time
+    from rosgraph_msgs.msg import Clock
+
+    from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
+
+    rclpy.init()
+    node = rclpy.create_node('replay')
+    count = 0
+    try:
+        publishers = {}
+        clock_pub = node.create_publisher(Clock, '/clock', LOCKSTEP_QOS) if clock else None
+        wall0 = None
+        last_clock = -1
+        for topic, msgtype, stamp, data in iter_raw(bag, topics):
+            if topic == '/clock' and clock_pub is not None:
+                publisher = clock_pub
+            else:
+                name = remap.get(topic, topic)
+                publisher = publishers.get(name)
+                if publisher is None:
+                    qos = DIAGNOSTICS_QOS if topic == '/diagnostics' else LOCKSTEP_QOS
+                    publisher = node.create_publisher(message_class(msgtype), name, qos)
+                    publishers[name] = publisher
+            if wall0 is None:
+                time.sleep(start_delay)          # let readers match before the first message
+                wall0 = time.monotonic() - stamp * 1e-9 / rate if rate > 0 else 0.0
+            if rate > 0:
+                delay = wall0 + stamp * 1e-9 / rate - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+            if clock_pub is not None and topic != '/clock' and stamp > last_clock \
+                    and '/clock' not in (topics or ['/clock']):
+                clock_pub.publish(Clock(clock=Time(sec=stamp // 1_000_000_000,
+                                                   nanosec=stamp % 1_000_000_000)))
+            if topic == '/clock':
+                last_clock = stamp
+            publisher.publish(bytes(data))
+            count += 1
+        time.sleep(0.5)                           # let reliable writers deliver the last ones
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    print(f'apcs-replay: published {count} messages from {bag}', flush=True)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog='apcs-replay', description=__doc__.split('\n')[0])
+    parser.add_argument('bag', help='bag folder')
+    parser.add_argument('--rate', type=float, default=1.0,
+                        help='bag seconds per wall second (0: as fast as possible)')
+    parser.add_argument('--topics', help='comma-separated topics to replay (default: all)')
+    parser.add_argument('--remap', action='append', default=[], metavar='FROM:=TO')
+    parser.add_argument('--no-clock', action='store_true', help='do not publish /clock')
+    args = parser.parse_args(argv)
+    remap = {}
+    for item in args.remap:
+        source, sep, target = item.partition(':=')
+        if not (source and sep and target):
+            print(f'apcs-replay: error: --remap {item!r}: expected FROM:=TO', file=sys.stderr)
+            return 2
+        remap[source] = target
+    if args.rate < 0:
+        print(f'apcs-replay: error: --rate {args.rate}: expected >= 0', file=sys.stderr)
+        return 2
+    topics = [t for t in args.topics.split(',') if t] if args.topics else None
+    try:
+        return replay(args.bag, args.rate, topics, remap, not args.no_clock)
+    except (ApcsError, BagError) as exc:
+        print(f'apcs-replay: error: {exc}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
