@@ -30,6 +30,7 @@ setup(
             'apcs-record = apcs_bags.ros.recorder_node:main',
             'apcs-pointing = apcs_bags.pointing:main',
             'apcs-replay = apcs_bags.ros.replay_node:main',
+            'apcs-bag-salvage = apcs_bags.salvage:main',
         ],
     },
 )
