@@ -31,6 +31,7 @@ setup(
             'apcs-pointing = apcs_bags.pointing:main',
             'apcs-replay = apcs_bags.ros.replay_node:main',
             'apcs-bag-salvage = apcs_bags.salvage:main',
+            'apcs-analyze = apcs_bags.analyze:main',
         ],
     },
 )
