@@ -11,7 +11,7 @@ from apcs_dynamics.plant import Plant
 from apcs_dynamics.simulator import Simulator
 from launching import REPO, dynamics_node, launch, read_bag, write_system
 
-# A controller written from docs/LOCKSTEP.md alone: RELIABLE + TRANSIENT_LOCAL, depth 100;
+# A controller written from docs/LOCKSTEP.md alone: RELIABLE + TRANSIENT_LOCAL, depth 1000;
 # at each tick of its period, once the message stamped t has arrived on its input, publish one
 # command stamped t. Its input here is truth/rate (any topic works); it commands a constant
 # torque about z, with faults on request: NaN or out-of-range values at given ticks, dying.
@@ -25,7 +25,7 @@ CONTROLLER = textwrap.dedent('''
     period, torque, nan_at, huge_at, die_after = (float(a) for a in sys.argv[1:6])
     qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                     history=HistoryPolicy.KEEP_LAST, depth=100)
+                     history=HistoryPolicy.KEEP_LAST, depth=1000)
     rclpy.init()
     node = Node('acs', namespace='/apcs')
     pub = node.create_publisher(Vector3Stamped, 'acs/torque', qos)

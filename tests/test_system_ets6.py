@@ -161,7 +161,7 @@ from sensor_msgs.msg import JointState
 
 QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                  durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                 history=HistoryPolicy.KEEP_LAST, depth=100)
+                 history=HistoryPolicy.KEEP_LAST, depth=1000)
 PERIOD_NS, DT, K_B = 10_000_000, 0.01, 0.3501642
 I_AS, K_P = 0.11256, 0.0111
 WN, ZETA = 1.0, 0.7

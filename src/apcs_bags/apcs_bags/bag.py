@@ -24,7 +24,7 @@ class BagError(ApcsError, ValueError):
 def lockstep_qos() -> Qos:
     """The offered QoS of the lock-step topics, as rosbag2 metadata records it."""
     infinite = QosTime(sec=0x7FFFFFFF, nsec=0xFFFFFFFF)
-    return Qos(history=QosHistory.KEEP_LAST, depth=100, reliability=QosReliability.RELIABLE,
+    return Qos(history=QosHistory.KEEP_LAST, depth=1000, reliability=QosReliability.RELIABLE,
                durability=QosDurability.TRANSIENT_LOCAL, deadline=infinite, lifespan=infinite,
                liveliness=QosLiveliness.AUTOMATIC, liveliness_lease_duration=infinite,
                avoid_ros_namespace_conventions=False)

@@ -2,7 +2,9 @@
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-LOCKSTEP_DEPTH = 100
+# 10 s of history at 100 Hz: a late-matching reader (the recorder, whose discovery of a
+# controller can lag while seven processes start) still gets every message from t = 0
+LOCKSTEP_DEPTH = 1000
 
 LOCKSTEP_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL,
