@@ -76,3 +76,9 @@ def test_apparatus2_drive_torque_to_angle_has_zeros_at_the_locked_mode(apparatus
     free = natural_frequencies(apparatus2.assembly)
     expected_free = W_ASB / np.sqrt(C_BOOM - (I_AS * PHI_PRIME_AS) ** 2 / I_AS)
     np.testing.assert_allclose(free[-1], expected_free, rtol=1e-4)
+
+
+def test_a_siso_subsystem_keeps_its_channel_names(apparatus1):
+    siso = apparatus1.linear.siso('T_ctrl.z', 'theta.z')
+    assert siso.inputs.names == ('T_ctrl.z',) and siso.outputs.names == ('theta.z',)
+    assert siso.inputs.index('T_ctrl.z') == 0

@@ -71,8 +71,10 @@ class StateSpace:
         """The single-input single-output subsystem of two scalar channels."""
         i = self.inputs.index(input_channel)
         o = self.outputs.index(output_channel)
-        one_in = Channels({input_channel: (slice(0, 1), ('',))})
-        one_out = Channels({output_channel: (slice(0, 1), ('',))})
+        in_group, _, in_component = input_channel.partition('.')
+        out_group, _, out_component = output_channel.partition('.')
+        one_in = Channels({in_group: (slice(0, 1), (in_component,))})
+        one_out = Channels({out_group: (slice(0, 1), (out_component,))})
         return StateSpace(self.A, self.B[:, i:i + 1], self.C[o:o + 1], self.D[o:o + 1, i:i + 1],
                           one_in, one_out, self.state_names)
 
