@@ -70,3 +70,46 @@ def test_the_salvage_command_reports_what_it_recovered(tmp_path):
     bad = subprocess.run([str(BIN / 'apcs-bag-salvage'), str(garbage), str(tmp_path / 'x')],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and 'not an MCAP file' in bad.stderr
+
+
+def test_a_recorder_killed_mid_run_leaves_a_bag_that_salvages_to_a_clean_prefix(tmp_path):
+    import os
+    import signal
+    import time
+
+    from launching import REPO, domain_id
+    bag = tmp_path / 'live'
+    launch = subprocess.Popen(
+        [str(BIN / 'apcs-launch'), str(REPO / 'ros2_ws/config/systems/ets6.yaml'),
+         '--duration', '120', '--domain-id', str(domain_id()), '--record', str(bag)],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:      # wait for two complete 1 MiB chunks
+            files = list(bag.glob('*.mcap')) if bag.exists() else []
+            if files and files[0].stat().st_size > 2.2 * 2 ** 20:
+                break
+            time.sleep(0.2)
+        else:
+            raise AssertionError('the recording did not grow')
+        recorder = subprocess.run(['pgrep', '-f', f'apcs-record.*output:={bag}'],
+                                  capture_output=True, text=True).stdout.split()
+        assert recorder, 'recorder process not found'
+        os.kill(int(recorder[0]), signal.SIGKILL)
+        output, _ = launch.communicate(timeout=120)
+    finally:
+        if launch.poll() is None:
+            launch.kill()
+            launch.communicate()
+    assert launch.returncode != 0 and 'recorder exited with status -9' in output
+    assert not (bag / 'metadata.yaml').exists()
+    with pytest.raises(BagError):
+        read_raw(bag)
+    result = salvage(bag, tmp_path / 'saved')
+    assert result.chunks >= 2
+    saved = read_raw(tmp_path / 'saved')
+    stamps = [TYPESTORE.deserialize_cdr(data, 'geometry_msgs/msg/Vector3Stamped').header.stamp
+              for data in saved['/apcs/truth/beam']]
+    ticks = [s.sec * 10 ** 9 + s.nanosec for s in stamps]
+    assert len(ticks) > 500
+    assert ticks == [k * 10_000_000 for k in range(len(ticks))]   # no gap: a clean prefix
