@@ -133,3 +133,37 @@ def test_nan_and_out_of_range_commands_are_rejected_reported_and_not_integrated(
     assert 'rejected /apcs/acs/torque stamped 0.500000 s' in run.output and text in run.output
     bag = read_bag(run.bag)
     np.testing.assert_array_equal(rates_of(bag), expected_rates(0.01, 1.0))
+
+
+def test_a_sqlite3_recording_reads_back_like_an_mcap_one(tmp_path):
+    run = launch(acs_system(tmp_path), '--duration', '1', '--storage', 'sqlite3',
+                 record=tmp_path / 'bag')
+    assert run.returncode == 0, run.output
+    assert list((tmp_path / 'bag').glob('*.db3'))
+    bag = read_bag(run.bag)
+    assert [t for t, _ in bag['/apcs/truth/rate']] == [k * 10_000_000 for k in range(101)]
+
+
+def test_sigterm_to_a_running_system_stops_it_and_closes_the_bag(tmp_path):
+    import signal
+    import subprocess
+    import time
+
+    from launching import BIN, domain_id
+    system = acs_system(tmp_path)
+    process = subprocess.Popen([str(BIN / 'apcs-launch'), str(system), '--domain-id',
+                                str(domain_id()), '--record', str(tmp_path / 'bag')],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        time.sleep(6)                              # no end_time: it would run for ever
+        process.send_signal(signal.SIGTERM)
+        output, _ = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    assert 'SIGTERM: stopping every node' in output
+    assert process.returncode == 0, output[-3000:]
+    assert (tmp_path / 'bag' / 'metadata.yaml').exists()     # closed properly
+    stamps = [t for t, _ in read_bag(tmp_path / 'bag')['/apcs/truth/rate']]
+    assert len(stamps) > 10 and stamps == [k * 10_000_000 for k in range(len(stamps))]
