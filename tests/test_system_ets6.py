@@ -265,3 +265,12 @@ def test_replayed_sensor_streams_drive_a_fresh_adcs_to_the_original_commands(ref
     ticks = 800                      # 8 s at 100 Hz; the last tick may be missing in either
     assert len(replayed) >= ticks, output[-3000:]
     assert replayed[:ticks] == original[:ticks]
+
+
+def test_the_main_reflector_moves_the_beam_far_less_than_0_001_deg(default_run):
+    # paper, Fig. 11: the 3.5 m reflector's share under 1 N m for 0.4 s is far below 0.001 deg
+    from apcs_bags.analyze import analyse, load
+    data = load(default_run.bag, NS, {})
+    figures = analyse(data, plant_file=REPO / 'ros2_ws/config/plants/ets6.yaml')
+    share = figures['reflectors']['main_reflector']['peak_deviation_deg']
+    assert 1e-6 < share < 0.001

@@ -8,7 +8,8 @@ Prints, and with ``--out`` writes as analysis.md, analysis.json and PNG plots:
 - pointing: beam error against the command (truth/beam - adcs/command), peak, RMS, windowed
   stability (largest peak-to-peak change of the error within 1 s and 10 s windows), against
   the paper's budget (0.015 deg total; the reflector and ADCS shares, 0.001 and 0.002 deg,
-  are listed for reference);
+  are listed; with ``--plant`` each reflector's own share, K_V xi from truth/modes, is
+  computed against the 0.001 deg);
 - command steps: rise time (10-90 %), overshoot, settling time (5 %), steady-state offset;
 - disturbances: the peak error after each pulse;
 - frequency response of RESPONSE to EXCITATION (Welch H1, coherence), with the resonances and
@@ -154,7 +155,34 @@ def step_figures(time, beam_deg, size_deg, when, until):
             'steady_state_offset_deg': float(size_deg - tail.mean())}
 
 
-def analyse(data: dict, excitation: str | None = None, response: str | None = None) -> dict:
+def reflector_shares(data: dict, plant_file: str | Path) -> dict:
+    """Peak beam deviation [deg] caused by each reflector's modes, K_V xi (Eq. 24's K_V term),
+    from truth/modes and the plant file's beam sensitivities."""
+    from apcs_dynamics.plant import Plant
+
+    plant = Plant.from_file(plant_file)
+    asm = plant.assembly
+    if data.get('modes') is None:
+        raise BagError('no truth/modes in the bag: the reflector share needs the modal '
+                       'coordinates')
+    column = {label: i for i, label in enumerate(data['mode_labels'])}
+    shares = {}
+    for app in plant.params.appendages:
+        if app.kind != 'reflector':
+            continue
+        labels = [f'xi.{app.name}.{i}' for i in range(app.mode_count)]
+        missing = [label for label in labels if label not in column]
+        if missing:
+            raise BagError(f'truth/modes has no {missing}: the bag is not of {plant_file}')
+        xi = data['modes'].values[:, [column[label] for label in labels]]
+        block = asm.modal_blocks[app.name]
+        deviation = np.degrees(xi @ asm.beam_q[:, block].T)
+        shares[app.name] = float(np.linalg.norm(deviation, axis=1).max())
+    return shares
+
+
+def analyse(data: dict, excitation: str | None = None, response: str | None = None,
+            plant_file: str | None = None) -> dict:
     beam = data['beam']
     command = _held(data['command'], beam.time)
     error = np.degrees(beam.values - command)
@@ -185,6 +213,11 @@ def analyse(data: dict, excitation: str | None = None, response: str | None = No
                                         'peak_error_deg': peak,
                                         'within_total_budget': None if peak is None
                                         else bool(peak <= BUDGET_DEG)})
+    if plant_file:
+        shares = reflector_shares(data, plant_file)
+        figures['reflectors'] = {name: {'peak_deviation_deg': value,
+                                        'within_0_001_deg': bool(value < SHARES_DEG['main_reflector'])}
+                                 for name, value in shares.items()}
     rate = 1.0 / float(np.median(np.diff(beam.time))) if beam.time.size > 1 else 1.0
     if excitation and response:
         u, y = data['excitation'], data['response']
@@ -232,6 +265,9 @@ def markdown(figures: dict, bag: str) -> str:
                      f'rise {s.get("rise_time_s")} s, overshoot {s.get("overshoot_percent")} %, '
                      f'settling (5 %) {s.get("settling_time_s")} s, offset '
                      f'{s.get("steady_state_offset_deg")} deg')
+    for name, r in figures.get('reflectors', {}).items():
+        lines.append(f'- beam deviation from the {name} modes (K_V xi): peak '
+                     f'{r["peak_deviation_deg"]:.2e} deg (budget 0.001: {r["within_0_001_deg"]})')
     if 'frequency_response' in figures:
         fr = figures['frequency_response']
         lines += ['', f'## Frequency response {fr["response"]} / {fr["excitation"]}', '',
@@ -304,6 +340,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--excitation', help='TOPIC:FIELD of the excitation')
     parser.add_argument('--response', help='TOPIC:FIELD of the response')
     parser.add_argument('--namespace', default='/apcs')
+    parser.add_argument('--plant', help='plant file of the run: adds each reflector\'s share '
+                        'of the pointing error (K_V xi) against the 0.001 deg budget')
     args = parser.parse_args(argv)
     bag = Path(args.bag)
     try:
@@ -314,7 +352,7 @@ def main(argv: list[str] | None = None) -> int:
             extra = {'excitation': _topic_field(args.excitation, 'excitation'),
                      'response': _topic_field(args.response, 'response')}
         data = window(load(bag, args.namespace, extra), args.start, args.end, bag)
-        figures = analyse(data, args.excitation, args.response)
+        figures = analyse(data, args.excitation, args.response, args.plant)
         if args.out:
             out = Path(args.out)
             out.mkdir(parents=True, exist_ok=True)
