@@ -66,14 +66,10 @@ def pole_zero(system: StateSpace, minimal: bool = False, tolerance: float = 1e-6
 def frequency_response(system: StateSpace, omega: np.ndarray) -> np.ndarray:
     """G(j omega) = C (j omega I - A)^-1 B + D for every omega [rad/s]: (len, ny, nu)."""
     A, B, C, D = system.A, system.B, system.C, system.D
-    n = A.shape[0]
-    # a Hessenberg form keeps each solve cheap and well conditioned
-    H, Q = scipy.linalg.hessenberg(A, calc_q=True)
-    Bq = Q.T @ B
-    Cq = C @ Q
+    identity = np.eye(A.shape[0])
     out = np.empty((len(omega), C.shape[0], B.shape[1]), dtype=complex)
     for k, w in enumerate(omega):
-        out[k] = Cq @ np.linalg.solve(1j * w * np.eye(n) - H, Bq) + D
+        out[k] = C @ np.linalg.solve(1j * w * identity - A, B) + D
     return out
 
 

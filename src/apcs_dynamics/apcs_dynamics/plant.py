@@ -8,7 +8,8 @@ from pathlib import Path
 from .assembly import Assembly, assemble
 from .linear import StateSpace, ZohIntegrator, state_space
 from .nonlinear import NonlinearModel
-from .params import PlantParams, load_plant
+from .params import PlantParams, parse_plant
+from .quantities import load_yaml
 
 
 class Plant:
@@ -24,7 +25,11 @@ class Plant:
 
     @classmethod
     def from_file(cls, path: str | Path) -> Plant:
-        return cls(load_plant(path))
+        """Load and validate a plant file, assembling it once (as load_plant does, which
+        rejects a mass matrix that is not positive definite)."""
+        plant = cls(parse_plant(load_yaml(path), Path(path)))
+        plant.assembly  # noqa: B018 -- validates, and is kept
+        return plant
 
     @cached_property
     def assembly(self) -> Assembly:

@@ -75,6 +75,11 @@ class Simulator:
                 or [np.zeros((0, system.A.shape[0]))])
         else:
             self._model = plant.nonlinear()
+            # where the truth sits in the nonlinear state (q_flex omits the 3 attitude angles)
+            self._drive = slice(asm.drive_q.start - 3, asm.drive_q.stop - 3)
+            self._drive_rate = [asm.velocity_index(i)
+                                for i in range(asm.drive_q.start, asm.drive_q.stop)]
+            self._mode_slices = [slice(s.start - 3, s.stop - 3) for s in asm.modal_blocks.values()]
         self.x = self._model.initial_state()
 
     def input_size(self, name: str) -> int:
@@ -119,15 +124,11 @@ class Simulator:
             return Truth(rotation_vector_to_quaternion(theta), C['omega'] @ x, apm[0], apm[1],
                          C['beam'] @ x, C['modes'] @ x)
         model = self._model
-        asm = self.plant.assembly
         nu = x[model.nu]
         q_flex = x[model.flex]
-        drive = slice(asm.drive_q.start - 3, asm.drive_q.stop - 3)
-        drive_rate = [asm.velocity_index(i) for i in range(asm.drive_q.start, asm.drive_q.stop)]
-        modes = np.concatenate([q_flex[s.start - 3:s.stop - 3]
-                                for s in asm.modal_blocks.values()] or [np.zeros(0)])
-        return Truth(model.attitude(x), nu[0:3].copy(), q_flex[drive].copy(),
-                     nu[drive_rate].copy(), model.beam(x), modes)
+        modes = np.concatenate([q_flex[s] for s in self._mode_slices] or [np.zeros(0)])
+        return Truth(model.attitude(x), nu[0:3].copy(), q_flex[self._drive].copy(),
+                     nu[self._drive_rate].copy(), model.beam(x), modes)
 
     def attitude_error(self) -> np.ndarray:
         """Rotation vector of the attitude [rad] (helper for reports)."""

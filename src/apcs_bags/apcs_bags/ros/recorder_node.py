@@ -12,10 +12,10 @@ import importlib
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile
-from builtin_interfaces.msg import Time
 from rosgraph_msgs.msg import Clock
 
 from apcs_common.errors import ConfigurationError
+from apcs_common.ros.convert import time_msg
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -56,8 +56,7 @@ class RecorderNode(Node):
         self._bag.write(topic, stamp, data)
         if topic == '/clock':
             self._clock = stamp
-            self._progress.publish(Clock(clock=Time(sec=stamp // 1_000_000_000,
-                                                    nanosec=stamp % 1_000_000_000)))
+            self._progress.publish(Clock(clock=time_msg(stamp)))
 
     def destroy_node(self):
         self._bag.close()

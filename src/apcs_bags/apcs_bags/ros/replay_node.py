@@ -31,9 +31,9 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
            clock: bool, start_delay: float = 1.0) -> int:
     ensure_dds_environment()
     import rclpy
-    from builtin_interfaces.msg import Time
     from rosgraph_msgs.msg import Clock
 
+    from apcs_common.ros.convert import time_msg
     from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 
     rclpy.init()
@@ -63,8 +63,7 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
                     time.sleep(delay)
             if clock_pub is not None and topic != '/clock' and stamp > last_clock \
                     and '/clock' not in (topics or ['/clock']):
-                clock_pub.publish(Clock(clock=Time(sec=stamp // 1_000_000_000,
-                                                   nanosec=stamp % 1_000_000_000)))
+                clock_pub.publish(Clock(clock=time_msg(stamp)))
             if topic == '/clock':
                 last_clock = stamp
             publisher.publish(bytes(data))

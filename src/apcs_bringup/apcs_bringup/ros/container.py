@@ -13,11 +13,8 @@ from __future__ import annotations
 import importlib
 import json
 import sys
-import time
 
-from apcs_common.environment import ensure_dds_environment
-from apcs_common.errors import ApcsError
-from apcs_common.ros.runner import EXIT_CONFIGURATION, LINGER_S
+from apcs_common.ros.runner import run_nodes
 
 
 def load_class(path: str):
@@ -28,40 +25,8 @@ def load_class(path: str):
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     specs = json.loads(argv[0])
-    ensure_dds_environment()
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.experimental import EventsExecutor
-
-    rclpy.init()
-    nodes = []
-    try:
-        executor = EventsExecutor()
-        for spec in specs:
-            try:
-                node = load_class(spec['component'])(cli_args=spec['args'])
-            except ApcsError as exc:
-                print(f'[apcs] {spec["name"]}: configuration error: {exc}', file=sys.stderr,
-                      flush=True)
-                return EXIT_CONFIGURATION
-            nodes.append(node)
-            executor.add_node(node)
-
-        def finished():
-            return next((n.exit_code for n in nodes if getattr(n, 'exit_code', None) is not None),
-                        None)
-        while rclpy.ok() and finished() is None:
-            executor.spin_once(timeout_sec=0.2)
-        deadline = time.monotonic() + LINGER_S
-        while rclpy.ok() and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
-        return finished() or 0
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
-    finally:
-        for node in nodes:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_nodes([(spec['name'], lambda spec=spec: load_class(spec['component'])(
+        cli_args=spec['args'])) for spec in specs])
 
 
 if __name__ == '__main__':

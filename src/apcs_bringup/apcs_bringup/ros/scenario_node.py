@@ -14,7 +14,7 @@ from rosgraph_msgs.msg import Clock
 
 from apcs_common.errors import ConfigurationError
 from apcs_common.lockstep import TickGate, period_ns
-from apcs_common.ros.convert import diagnostic_array, stamp_ns, vector3_stamped
+from apcs_common.ros.convert import diagnostic_array, stamp_ns, time_ns, vector3_stamped
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -35,8 +35,8 @@ class ScenarioNode(Node):
         self._pubs = {topic: self.create_publisher(Vector3Stamped, topic, LOCKSTEP_QOS)
                       for topic in ('disturbance/torque', 'adcs/command')}
         if tick_topic == '/clock':
-            self.create_subscription(Clock, '/clock', lambda m: self._on_tick(
-                m.clock.sec * 1_000_000_000 + m.clock.nanosec), LOCKSTEP_QOS)
+            self.create_subscription(Clock, '/clock', lambda m: self._on_tick(time_ns(m.clock)),
+                                     LOCKSTEP_QOS)
         else:
             self.create_subscription(Vector3Stamped, tick_topic, lambda m: self._on_tick(
                 stamp_ns(m.header)), LOCKSTEP_QOS)

@@ -16,9 +16,14 @@ LEVELS = {'OK': DiagnosticStatus.OK, 'WARN': DiagnosticStatus.WARN,
           'ERROR': DiagnosticStatus.ERROR, 'STALE': DiagnosticStatus.STALE}
 
 
+def time_ns(stamp) -> int:
+    """Integer nanoseconds of a builtin_interfaces/Time."""
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
 def stamp_ns(header) -> int:
     """Integer nanoseconds of a header's stamp."""
-    return header.stamp.sec * NS_PER_S + header.stamp.nanosec
+    return time_ns(header.stamp)
 
 
 def time_msg(t_ns: int) -> Time:

@@ -19,32 +19,45 @@ def run_node(factory: Callable, args: list[str] | None = None) -> int:
 
     A configuration error at start-up is logged and gives exit status 2.
     """
+    return run_nodes([('', factory)], args)
+
+
+def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = None) -> int:
+    """Several nodes in one process on one EventsExecutor (a component container): spin until
+    one of them sets ``exit_code`` (its status is returned) or Ctrl-C / SIGTERM; then linger so
+    that reliable writers deliver their last messages."""
     ensure_dds_environment()
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
 
     rclpy.init(args=args)
-    node = None
+    nodes = []
+
+    def finished():
+        return next((n.exit_code for n in nodes if getattr(n, 'exit_code', None) is not None),
+                    None)
     try:
-        try:
-            node = factory()
-        except ApcsError as exc:
-            print(f'[apcs] configuration error: {exc}', file=sys.stderr, flush=True)
-            return EXIT_CONFIGURATION
         executor = EventsExecutor()
-        executor.add_node(node)
-        while rclpy.ok() and getattr(node, 'exit_code', None) is None:
+        for label, factory in factories:
+            try:
+                node = factory()
+            except ApcsError as exc:
+                where = f'{label}: ' if label else ''
+                print(f'[apcs] {where}configuration error: {exc}', file=sys.stderr, flush=True)
+                return EXIT_CONFIGURATION
+            nodes.append(node)
+            executor.add_node(node)
+        while rclpy.ok() and finished() is None:
             executor.spin_once(timeout_sec=0.2)
-        if rclpy.ok():
-            # let DDS deliver the last messages (reliable writers resend until acknowledged)
-            deadline = time.monotonic() + LINGER_S
-            while rclpy.ok() and time.monotonic() < deadline:
-                executor.spin_once(timeout_sec=0.05)
-        return getattr(node, 'exit_code', None) or 0
+        # let DDS deliver the last messages (reliable writers resend until acknowledged)
+        deadline = time.monotonic() + LINGER_S
+        while rclpy.ok() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        return finished() or 0
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:
-        if node is not None:
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()

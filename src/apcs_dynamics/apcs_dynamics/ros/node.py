@@ -22,7 +22,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from apcs_common.lockstep import format_time, period_ns, seconds_to_ns
 from apcs_common.ros.convert import (diagnostic_array, joint_values, stamp_ns, time_msg,
-                                     vector3_array)
+                                     time_ns, vector3_array)
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -203,8 +203,7 @@ class DynamicsNode(Node):
             self._publish_truth()
 
     def _on_progress(self, topic: str, msg: ClockMsg) -> None:
-        self._progress[topic] = max(self._progress[topic],
-                                    msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+        self._progress[topic] = max(self._progress[topic], time_ns(msg.clock))
         self._advance()
 
     def _behind(self, t: int, window: int) -> bool:
