@@ -1,0 +1,92 @@
+"""apcs-reproduce: the report machinery, and Fig. 12 / Table 3 against independent references."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import types
+
+import pytest
+
+from apcs_reproduce import cli, fig12
+from apcs_reproduce.claim import Claim
+
+
+@pytest.fixture(scope='module')
+def table3_claims(tmp_path_factory):
+    return {c.id: c for c in fig12.run(tmp_path_factory.mktemp('fig12'))}
+
+
+def test_worst_case_resonance_grows_as_the_square_of_the_slope_over_the_damping(table3_claims):
+    # independent reference: the resonance of a lightly damped mode that the drive excites and
+    # senses through Omega_AS = I_AS Phi'_AS has a size proportional to Phi'_AS^2 / zeta
+    expected = 20 * math.log10((0.204 / 0.157) ** 2 * 0.01 / 0.007)
+    worst = table3_claims['table3.worst'].values['worst']
+    for axis, row in worst.items():
+        assert row['resonance_change_db'] == pytest.approx(expected, abs=0.3), axis
+
+
+def test_worst_case_disagreement_with_the_paper_carries_its_reason(table3_claims):
+    claim = table3_claims['table3.worst']
+    assert claim.agrees is False
+    assert "Phi'_AS^2 / zeta_ASB" in claim.reason
+
+
+def test_test_data_lower_the_resonance_by_the_papers_1_1_dB(table3_claims):
+    claim = table3_claims['table3.test_data']
+    for axis, row in claim.values['test'].items():
+        assert row['resonance_change_db'] == pytest.approx(-1.1, abs=0.5), axis
+    assert claim.agrees
+
+
+def test_every_case_keeps_the_required_margin_at_the_boom_resonance(table3_claims):
+    margins = table3_claims['table3.margin'].values['margin_db']
+    for case in ('nominal', 'worst', 'test'):
+        for axis, margin in margins[case].items():
+            assert margin >= 6.0, (case, axis)
+    # the worst case costs margin, the test data give some back
+    for axis in margins['nominal']:
+        assert margins['worst'][axis] < margins['nominal'][axis] < margins['test'][axis]
+
+
+def _fake_figures(monkeypatch, behaviour):
+    for name, run in behaviour.items():
+        module = types.ModuleType(f'apcs_reproduce.{name}')
+        module.run = run
+        monkeypatch.setitem(sys.modules, f'apcs_reproduce.{name}', module)
+
+
+def _claim(ident, agrees):
+    return Claim(id=ident, figure='Fig. X', paper='p | q', ours='o', agrees=agrees,
+                 tolerance='t', reason='' if agrees else 'because', values={'x': 1.5},
+                 plots=['x.png'])
+
+
+def test_a_failing_figure_is_reported_and_the_others_still_run(tmp_path, monkeypatch):
+    def broken(out, quick=False):
+        raise RuntimeError('no solver')
+    _fake_figures(monkeypatch, {
+        'fig5': lambda out, quick=False: [_claim('a.one', True), _claim('a.two', False)],
+        'fig7': broken,
+        'fig9': lambda out, quick=False: [_claim('c.one', True)],
+    })
+    status = cli.main(['--out', str(tmp_path), '--only', 'fig5,fig7,fig9'])
+    assert status == 1
+    report = json.loads((tmp_path / 'report.json').read_text())
+    assert [c['id'] for c in report['figures']['fig5']['claims']] == ['a.one', 'a.two']
+    assert report['figures']['fig7']['error'] == 'RuntimeError: no solver'
+    assert [c['id'] for c in report['figures']['fig9']['claims']] == ['c.one']
+    text = (tmp_path / 'report.md').read_text()
+    assert '**2 of 3 claims agree with the paper; 1 figure(s) could not be computed.**' in text
+    rows = [line for line in text.splitlines() if line.startswith('| a.') or
+            line.startswith('| c.')]
+    assert len(rows) == 3
+    assert 'p \\| q' in rows[0]          # a '|' in a statement does not break the table
+    assert '**no**' in rows[1] and 'because' in rows[1]
+
+
+def test_an_unknown_figure_is_refused_by_name(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        cli.main(['--out', str(tmp_path), '--only', 'fig5,fig99'])
+    assert "fig99" in capsys.readouterr().err
