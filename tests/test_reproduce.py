@@ -90,3 +90,42 @@ def test_an_unknown_figure_is_refused_by_name(tmp_path, capsys):
     with pytest.raises(SystemExit):
         cli.main(['--out', str(tmp_path), '--only', 'fig5,fig99'])
     assert "fig99" in capsys.readouterr().err
+
+
+# -- Fig. 11 --------------------------------------------------------------------------------
+
+def test_rigidity_scaling_scales_reflector_frequencies_by_its_square_root_alone():
+    from apcs_adcs.design import load_plant_data
+    from apcs_reproduce import fig11
+    data = load_plant_data(fig11.PLANT)
+    varied = fig11.scaled_plant_data(data, 4.0)
+    for before, after in zip(data['appendages'], varied['appendages']):
+        ratio = 2.0 if before['name'] == fig11.REFLECTOR else 1.0
+        assert after['frequencies']['value'] == pytest.approx(
+            [ratio * w for w in before['frequencies']['value']], rel=1e-12)
+        assert after['P'] == before['P'] and after['H'] == before['H']
+
+
+@pytest.fixture(scope='module')
+def fig11_claims(tmp_path_factory):
+    from apcs_reproduce import fig11
+    return {c.id: c for c in fig11.run(tmp_path_factory.mktemp('fig11'), quick=True)}
+
+
+def test_reflector_deviation_at_nominal_rigidity_is_far_below_the_budget(fig11_claims):
+    values = fig11_claims['fig11.nominal'].values
+    assert max(values['nominal_peak_deg']) < 0.5e-3
+    assert values['distributed_share_deg'] < 0.5e-3
+
+
+def test_stiff_reflector_deviation_falls_as_one_over_rigidity(fig11_claims):
+    # quasi-static reference: xi_k = -Omega_AR,k^T alpha / w_k^2 with w_k^2 proportional to s
+    values = fig11_claims['fig11.rigidity'].values
+    assert values['stiff_slopes'] == pytest.approx([-1.0] * 3, abs=0.1)
+    # a suddenly applied load at most doubles the static deflection of an undamped mode
+    assert all(0.5 <= r <= 2.05 for r in values['quasi_static_ratio'])
+
+
+def test_distributed_run_reflector_deviation_matches_the_offline_loop(fig11_claims):
+    values = fig11_claims['fig11.distributed'].values
+    assert values['distributed_deg'] == pytest.approx(values['offline_deg'], rel=0.2)
