@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import copy
 import math
-import os
 import subprocess
 import sys
 import tempfile
@@ -137,14 +136,15 @@ def sweep(scales, axes=(0, 1, 2), plant: Path = PLANT) -> dict:
 
 def distributed_share(duration: float = 14.0, domain_id: int | None = None) -> float:
     """The main reflector's share of the pointing error [deg] in the default ETS-VI scenario
-    run through the real nodes (apcs-launch, recorded), from ``apcs-analyze --plant``."""
+    run through the real nodes (apcs-launch, recorded), from ``apcs-analyze --plant``.
+    Without ``domain_id`` apcs-launch picks its own ROS_DOMAIN_ID."""
     import json
     bindir = Path(sys.executable).parent
-    domain = domain_id if domain_id is not None else 231 + os.getpid() % 2
     with tempfile.TemporaryDirectory(prefix='apcs-fig11-') as tmp:
         bag = Path(tmp) / 'bag'
         run = subprocess.run([str(bindir / 'apcs-launch'), str(SYSTEM), '--duration',
-                              str(duration), '--record', str(bag), '--domain-id', str(domain)],
+                              str(duration), '--record', str(bag)]
+                             + ([] if domain_id is None else ['--domain-id', str(domain_id)]),
                              capture_output=True, text=True, timeout=600,
                              stdin=subprocess.DEVNULL)
         if run.returncode != 0:
