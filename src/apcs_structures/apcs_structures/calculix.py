@@ -50,6 +50,13 @@ INSTALL_HINT = ("scripts/install-ccx installs Debian's calculix-ccx 2.20 "
 
 BEAM_SET = 'BEAMS'
 
+#: beam elements write_deck can use. B32R (C3D20R bricks) is the one to use: PIPE exists for
+#: it only, and its participation factors are right. B31 (C3D8I bricks) has good frequencies
+#: but ccx 2.20 sums its incompatible-mode DOFs into the participation factors (total
+#: effective mass ~7x the model mass), which import_calculix refuses. B31R (C3D8R)
+#: hourglasses: not offered.
+ELEMENT_TYPES = ('B32R', 'B31')
+
 
 # ---------------------------------------------------------------------------------------
 # records
@@ -181,7 +188,8 @@ def _lines(values, per_line: int = 8) -> list[str]:
 
 
 def write_deck(model: FrameModel, count: int, path: Path, *, subdivisions: int = 4,
-               poisson: float | None = None, ignore_rotary_inertia: bool = False) -> Path:
+               poisson: float | None = None, ignore_rotary_inertia: bool = False,
+               element_type: str = 'B32R') -> Path:
     """Write ``model`` as a CalculiX deck for its ``count`` lowest modes.
 
     Each frame element becomes ``subdivisions`` B32R elements (3 nodes, quadratic; ccx
@@ -194,7 +202,8 @@ def write_deck(model: FrameModel, count: int, path: Path, *, subdivisions: int =
     ``ignore_rotary_inertia`` (it is then dropped). ``fixed`` nodes are clamped
     (``*BOUNDARY n, 1, 6``). The step asks for the eigenvalues and participation factors
     (.dat, always printed by ccx), EMAS totals of the beams (.dat) and nodal displacements U
-    at the beam nodes (.frd, OUTPUT=2D).
+    at the beam nodes (.frd, OUTPUT=2D). ``element_type`` 'B31' is for frequencies only
+    (see ELEMENT_TYPES).
 
     Returns the deck path (ending in .inp).
     """
@@ -206,6 +215,11 @@ def write_deck(model: FrameModel, count: int, path: Path, *, subdivisions: int =
         raise FEModelError(f'{where}: mode count {count}, expected >= 1')
     if subdivisions < 1:
         raise FEModelError(f'{where}: subdivisions {subdivisions}, expected >= 1')
+    if element_type not in ELEMENT_TYPES:
+        raise FEModelError(f'{where}: element_type {element_type!r}, expected one of '
+                           f'{ELEMENT_TYPES}')
+    quadratic = element_type == 'B32R'
+    per = 2 if quadratic else 1   # node steps per ccx element
     nodes = np.asarray(model.nodes, dtype=float)
     if nodes.ndim != 2 or nodes.shape[1] != 3:
         raise FEModelError(f'{where}: nodes have shape {nodes.shape}, expected (N, 3)')
@@ -216,7 +230,7 @@ def write_deck(model: FrameModel, count: int, path: Path, *, subdivisions: int =
 
     out = [f'** apcs_structures.calculix: frame model {model.name!r}, {node_count} nodes, '
            f'{len(model.elements)} elements',
-           f'** frame node i is ccx node i+1; B32R x {subdivisions} per frame element',
+           f'** frame node i is ccx node i+1; {element_type} x {subdivisions} per frame element',
            '*HEADING', f'apcs frame model {model.name}', '*NODE, NSET=NFRAME']
     out += [f'{i + 1}, {x:.12e}, {y:.12e}, {z:.12e}' for i, (x, y, z) in enumerate(nodes)]
 
@@ -240,19 +254,21 @@ def write_deck(model: FrameModel, count: int, path: Path, *, subdivisions: int =
             nu = _poisson(element.material, poisson, ewhere)
             materials[key] = (f'M{len(materials) + 1}', element.material, nu)
         material_name = materials[key][0]
+        if kind == 'PIPE' and not quadratic:
+            raise FEModelError(f'{ewhere}: ccx 2.20 has PIPE sections for B32R only')
         chain = [element.i + 1]
-        for s in range(1, 2 * subdivisions):
-            p = p_i + (p_j - p_i) * s / (2 * subdivisions)
+        for s in range(1, per * subdivisions):
+            p = p_i + (p_j - p_i) * s / (per * subdivisions)
             extra_nodes.append(f'{next_node}, {p[0]:.12e}, {p[1]:.12e}, {p[2]:.12e}')
             chain.append(next_node)
             next_node += 1
         chain.append(element.j + 1)
         set_name = f'E{k + 1}'
-        element_cards.append(f'*ELEMENT, TYPE=B32R, ELSET={set_name}')
+        element_cards.append(f'*ELEMENT, TYPE={element_type}, ELSET={set_name}')
         for s in range(subdivisions):
-            a, b, c = chain[2 * s:2 * s + 3]
             beam_ids.append(next_element)
-            element_cards.append(f'{next_element}, {a}, {b}, {c}')
+            element_cards.append(f'{next_element}, ' + ', '.join(
+                str(n) for n in chain[per * s:per * s + per + 1]))
             next_element += 1
         section_cards += [f'*BEAM SECTION, ELSET={set_name}, MATERIAL={material_name}, '
                           f'SECTION={kind}', data,
@@ -889,6 +905,16 @@ def import_calculix(job: Path, origin, name: str, damping=0.0,
         if not deck.is_file():
             checked.append(f'no {deck.name}: point masses (MASS elements) not counted')
         mass = mass_properties_from_dat(dat, points, origin, where, mass_set)
+    if dat.total_effective_mass is not None:
+        # r^T M r over the free DOFs cannot exceed the structure's mass
+        rigid_mass = dat.total_effective_mass[0:3]
+        if np.any(rigid_mass > float(mass.mass) * (1.0 + 1e-3)):
+            raise FEDataError(
+                f'{where}: ccx total effective mass {np.array2string(rigid_mass, precision=5)}'
+                f' kg exceeds the mass {float(mass.mass):.6g} kg: its participation factors '
+                'count DOFs that are no rigid motion (ccx 2.20 does so for B31/C3D8I '
+                'incompatible modes; use B32R or C3D20R elements)')
+        checked.append('total effective mass within the mass')
     damping = np.broadcast_to(np.asarray(damping, dtype=float), (count,))[keep].copy()
     extra = {'eigenvalues': dat.eigenvalues[keep],
              'participation_global_origin': dat.participation[keep],
