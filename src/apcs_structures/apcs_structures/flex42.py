@@ -73,7 +73,8 @@ class Flex42Model:
             G.THETAi/THETAo; joint index is the SC-wide joint number).
         node_psi, node_theta: (Nn, 3, n) the same at the body's analysis nodes, node index
             into the body's Node file (42's Node.PSI, Node.THETA).
-        mass_matrix: (n, n) modal mass Mf [kg m^2/q^2 ... 1 when Mf = I].
+        mass_matrix: (n, n) modal mass Mf [kg m^2/q^2] (the identity when q is
+            mass-normalised).
         stiffness_matrix: (n, n) Kf [Mf/s^2].  damping_matrix: (n, n) Cf [Mf/s].
         Pf: (3, n) linear momentum modal integral sum m_i psi_i [kg m/q], B frame.
         Hf: (3, n) angular momentum modal integral about B's origin [kg m^2/q], B frame.
