@@ -6,6 +6,7 @@ composed and two-host runs for bit-for-bit equality."""
 
 import math
 import os
+import re
 import signal
 import subprocess
 
@@ -145,6 +146,23 @@ def test_nodes_composed_in_one_process_record_the_same_data(reference_run, tmp_p
     assert composed.returncode == 0, composed.output[-5000:]
     assert 'container' in composed.output
     assert_same_streams(reference_run.bag, composed.bag)
+
+
+def _final_digest(output):
+    found = re.findall(r'final state sha256 ([0-9a-f]{16})', output)
+    assert len(found) == 1, output[-3000:]
+    return found[0]
+
+
+def test_composed_nodes_on_the_in_process_bus_end_in_the_same_state(tmp_path):
+    # no recorder: everything is in one container, so messages between the nodes go through
+    # the in-process bus only (DDS only for outside readers); the result must not change
+    apart = launch(SYSTEM, '--duration', '6', timeout=180)
+    composed = launch(SYSTEM, '--duration', '6', '--compose', timeout=180)
+    assert apart.returncode == 0, apart.output[-5000:]
+    assert composed.returncode == 0, composed.output[-5000:]
+    assert 'in-process bus, DDS for matched outside readers only' in composed.output
+    assert _final_digest(apart.output) == _final_digest(composed.output)
 
 
 # An ADCS written from docs/LOCKSTEP.md alone (rclpy and standard messages only): at each 10 ms

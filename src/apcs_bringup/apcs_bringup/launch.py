@@ -146,8 +146,11 @@ def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> lis
                                 'cannot be composed')
             nodes.append({'name': name, 'component': spec.component,
                           'args': spec.ros_args(system.namespace, extra.get(name))})
+        # DDS only while an outside reader is matched, when nothing runs outside this
+        # container and nothing in it records (the recorder reads raw DDS messages)
+        alone = set(members) == {spec.name for spec in system.nodes} and 'recorder' not in members
         commands.append((label, [sys.executable, '-m', 'apcs_bringup.ros.container',
-                                 json.dumps(nodes)]))
+                                 json.dumps(nodes), 'matched' if alone else 'always']))
     return commands
 
 

@@ -15,11 +15,11 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
 from apcs_common.lockstep import TickGate, format_time, period_ns
 from apcs_common.ros.convert import diagnostic_array, stamp_ns, vector3_stamped
+from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -33,7 +33,7 @@ ATTITUDE, GYRO = 'sensors/attitude', 'sensors/gyro'
 TORQUE_FRAME = 'body'
 
 
-class AcsNode(Node):
+class AcsNode(BusNode):
     """The attitude controller node; keyword arguments go to ``rclpy.node.Node``. The
     namespace is ``/apcs`` unless given or remapped (``-r __ns:=...``)."""
 

@@ -15,11 +15,11 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from apcs_common.lockstep import TickGate, format_time, period_ns
 from apcs_common.ros.convert import diagnostic_array, stamp_ns
+from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -31,7 +31,7 @@ RF, APM, COMMAND = 'sensors/rf', 'sensors/apm', 'adcs/command'
 DEFAULT_NAMESPACE = '/apcs'
 
 
-class AdcsNode(Node):
+class AdcsNode(BusNode):
     """Thin adapter around :class:`apcs_adcs.controller.AdcsController`; keyword arguments
     go to ``rclpy.node.Node`` (e.g. ``cli_args`` in a component container). The namespace is
     ``/apcs`` unless given or remapped (``-r __ns:=...``)."""

@@ -10,12 +10,12 @@ from __future__ import annotations
 import importlib
 
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 
 from apcs_common.errors import ConfigurationError
 from apcs_common.ros.convert import time_msg
+from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -27,7 +27,7 @@ RECORDER_QOS = QoSProfile(reliability=LOCKSTEP_QOS.reliability, durability=LOCKS
                           history=HistoryPolicy.KEEP_LAST, depth=10000)
 
 
-class RecorderNode(Node):
+class RecorderNode(BusNode):
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
         output = self.declare_parameter('output', '', ParameterDescriptor(

@@ -9,19 +9,19 @@ from __future__ import annotations
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from apcs_common.errors import ConfigurationError
 from apcs_common.lockstep import TickGate, period_ns
 from apcs_common.ros.convert import diagnostic_array, stamp_ns, time_ns, vector3_stamped
+from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
 from ..scenario import load_scenario
 
 
-class ScenarioNode(Node):
+class ScenarioNode(BusNode):
     def __init__(self, **kwargs):
         super().__init__('scenario', **kwargs)
         path = self.declare_parameter(

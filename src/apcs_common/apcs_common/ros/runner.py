@@ -31,6 +31,8 @@ def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = No
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
 
+    from .local_bus import current
+    bus = current()
     rclpy.init(args=args)
     nodes = []
 
@@ -48,11 +50,22 @@ def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = No
                 return EXIT_CONFIGURATION
             nodes.append(node)
             executor.add_node(node)
-        while rclpy.ok() and finished() is None:
-            executor.spin_once(timeout_sec=0.2)
+        if bus is None:
+            while rclpy.ok() and finished() is None:
+                executor.spin_once(timeout_sec=0.2)
+        else:
+            bus.spinning = True
+            while rclpy.ok() and finished() is None:
+                if bus.pending():
+                    bus.dispatch()
+                    executor.spin_once(timeout_sec=0.0)
+                else:
+                    executor.spin_once(timeout_sec=0.2)
         # let DDS deliver the last messages (reliable writers resend until acknowledged)
         deadline = time.monotonic() + LINGER_S
         while rclpy.ok() and time.monotonic() < deadline:
+            if bus is not None and bus.pending():
+                bus.dispatch()
             executor.spin_once(timeout_sec=0.05)
         return finished() or 0
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -7,12 +7,12 @@ wall clock and never waits. See README "dynamics node" for the I/O and parameter
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from diagnostic_msgs.msg import DiagnosticArray
@@ -23,6 +23,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from apcs_common.lockstep import format_time, period_ns, seconds_to_ns
 from apcs_common.ros.convert import (diagnostic_array, joint_values, stamp_ns, time_msg,
                                      time_ns, vector3_array)
+from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -43,7 +44,7 @@ TRUTH = ('attitude', 'rate', 'apm', 'beam', 'modes')
 PUBLISH_ORDER = ('beam', 'apm', 'clock', 'rate', 'attitude', 'modes')
 
 
-class DynamicsNode(Node):
+class DynamicsNode(BusNode):
     def __init__(self, **kwargs):
         super().__init__('dynamics', **kwargs)
         p = self._declare
@@ -281,8 +282,10 @@ class DynamicsNode(Node):
         simulated = self._sim.t_ns * 1e-9
         wall = time.monotonic() - (self._wall_start or time.monotonic())
         speed = f', {simulated / wall:.1f} x real time' if wall > 0 else ''
+        digest = hashlib.sha256(self._sim.x.tobytes()).hexdigest()[:16]
         self._diagnose('OK', 'finished', f'end_time {format_time(self._sim.t_ns)} reached: '
-                       f'{simulated:g} s simulated in {wall:.3f} s wall{speed}')
+                       f'{simulated:g} s simulated in {wall:.3f} s wall{speed}; '
+                       f'final state sha256 {digest}')
         self.exit_code = 0
 
     # -- outputs -----------------------------------------------------------------------------

@@ -14,15 +14,15 @@ from typing import Any, NamedTuple
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 
 from apcs_common.lockstep import format_time
 from apcs_common.ros.convert import diagnostic_array, stamp_ns
+from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
 from ..errors import ParameterError
-from ..kinds import DEFAULT_SENSORS, KINDS, SensorKind, kind_named
+from ..kinds import DEFAULT_SENSORS, EXTRA_KINDS, KINDS, SensorKind, kind_named
 from ..model import Measurement, SensorModel
 from ..params import AXIS_UNIT, PARAMETERS, describe, flat_values, params_from_values
 from .convert import CODECS, Codec
@@ -40,7 +40,7 @@ class Channel(NamedTuple):
     publisher: Any
 
 
-class SensorsNode(Node):
+class SensorsNode(BusNode):
     """The sensors named by the parameter ``sensors``, with parameters ``<sensor>.<name>``.
 
     Keyword arguments go to ``rclpy.node.Node`` (e.g. ``cli_args`` from a component
@@ -50,12 +50,12 @@ class SensorsNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **{'namespace': DEFAULT_NAMESPACE, **kwargs})
         names = self._declare('sensors', list(DEFAULT_SENSORS), '',
-                              f'sensors hosted by this node, some of {list(KINDS)}',
+                              f'sensors hosted by this node, some of {list(KINDS) + list(EXTRA_KINDS)}',
                               'distinct names, at least one')
         names = [names] if isinstance(names, str) else list(names)
         if not names or len(set(names)) != len(names):
             raise ParameterError(f'sensors = {names!r}: expected distinct names, at least one, '
-                                 f'of {list(KINDS)}')
+                                 f'of {list(KINDS) + list(EXTRA_KINDS)}')
         models = {}
         for name in names:
             kind = kind_named(name)
@@ -68,7 +68,7 @@ class SensorsNode(Node):
         self._truth_errors: dict[str, str] = {}   # sensor -> error of its last truth message
         for name, model in models.items():
             codec = CODECS[name]
-            channel = Channel(KINDS[name], codec, model, self.create_publisher(
+            channel = Channel(kind_named(name), codec, model, self.create_publisher(
                 codec.output_type, codec.output_topic, LOCKSTEP_QOS))
             self._channels.append(channel)
             self.create_subscription(codec.truth_type, codec.truth_topic,
