@@ -15,7 +15,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', ['config/adcs.yaml']),
+        ('share/' + package_name + '/config', ['config/adcs.yaml', 'config/mirror_pd.yaml']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -31,6 +31,7 @@ setup(
         'console_scripts': [
             'apcs-adcs = apcs_adcs.ros.node:main',
             'apcs-adcs-design = apcs_adcs.design:main',
+            'apcs-mirror-pd = apcs_adcs.ros.mirror_node:main',
         ],
     },
 )

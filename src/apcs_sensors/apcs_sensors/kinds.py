@@ -88,6 +88,22 @@ APM = SensorKind(
 KINDS: dict[str, SensorKind] = {kind.name: kind for kind in (EARTH, GYRO, RF, APM)}
 DEFAULT_SENSORS = tuple(KINDS)
 
+MIRROR = SensorKind(
+    name='mirror', title='mirror drive angle sensor (apparatus 2)', axes=('mirror',), unit='rad',
+    defaults=SensorParams(
+        name='mirror', size=1,
+        period=0.01,                # 100 Hz, the rate of the apparatus-2 mirror controller
+        noise=0.0,                  # the paper gives no data on the dc motor's angle sensor:
+        quantization=0.0,           # ideal by default (a system file may set its own)
+        range=APM_RANGE,
+        seed=5))
+"""The drive angle of apparatus 2's mirror (plants/apparatus2.yaml, one drive axis named
+``mirror``): reads joint ``mirror`` of ``truth/apm``, publishes it on ``sensors/apm``. Not an
+ETS-VI sensor, so not in :data:`KINDS` nor hosted by default; ``sensors:=[mirror]`` hosts it."""
+
+EXTRA_KINDS: dict[str, SensorKind] = {MIRROR.name: MIRROR}
+"""Kinds for the laboratory apparatus, hosted only when named."""
+
 
 def kind_named(name: str) -> SensorKind:
     """The kind called ``name``.
@@ -96,7 +112,7 @@ def kind_named(name: str) -> SensorKind:
         ParameterError: no such kind (names the known kinds).
     """
     try:
-        return KINDS[name]
+        return {**KINDS, **EXTRA_KINDS}[name]
     except (KeyError, TypeError):
         raise ParameterError(f'sensors: unknown sensor {name!r} (expected some of '
-                             f'{list(KINDS)})') from None
+                             f'{list(KINDS) + list(EXTRA_KINDS)})') from None

@@ -74,6 +74,18 @@ def apm_output(m: Measurement, params: SensorParams) -> JointState:
     return joint_state(m.t_ns, APM_JOINTS, position=m.value, frame_id='apm')
 
 
+MIRROR_JOINTS = ('mirror',)   # apparatus 2's one drive axis (plants/apparatus2.yaml)
+
+
+def mirror_truth(msg: JointState) -> np.ndarray:
+    """[mirror] drive angle [rad] of apparatus 2, matched by joint name."""
+    return joint_values(msg, 'position', MIRROR_JOINTS)
+
+
+def mirror_output(m: Measurement, params: SensorParams) -> JointState:
+    return joint_state(m.t_ns, MIRROR_JOINTS, position=m.value, frame_id='apm')
+
+
 CODECS: dict[str, Codec] = {
     'earth': Codec('truth/attitude', QuaternionStamped, 'sensors/attitude', Vector3Stamped,
                    earth_truth, earth_output),
@@ -82,4 +94,6 @@ CODECS: dict[str, Codec] = {
     'rf': Codec('truth/beam', Vector3Stamped, 'sensors/rf', Vector3Stamped, rf_truth,
                 rf_output),
     'apm': Codec('truth/apm', JointState, 'sensors/apm', JointState, apm_truth, apm_output),
+    'mirror': Codec('truth/apm', JointState, 'sensors/apm', JointState, mirror_truth,
+                    mirror_output),
 }

@@ -22,7 +22,7 @@ from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
 from ..errors import ParameterError
-from ..kinds import DEFAULT_SENSORS, EXTRA_KINDS, KINDS, SensorKind, kind_named
+from ..kinds import DEFAULT_SENSORS, KINDS, SensorKind, kind_named
 from ..model import Measurement, SensorModel
 from ..params import AXIS_UNIT, PARAMETERS, describe, flat_values, params_from_values
 from .convert import CODECS, Codec
@@ -50,12 +50,12 @@ class SensorsNode(BusNode):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **{'namespace': DEFAULT_NAMESPACE, **kwargs})
         names = self._declare('sensors', list(DEFAULT_SENSORS), '',
-                              f'sensors hosted by this node, some of {list(KINDS) + list(EXTRA_KINDS)}',
+                              f'sensors hosted by this node, some of {list(KINDS)}',
                               'distinct names, at least one')
         names = [names] if isinstance(names, str) else list(names)
         if not names or len(set(names)) != len(names):
             raise ParameterError(f'sensors = {names!r}: expected distinct names, at least one, '
-                                 f'of {list(KINDS) + list(EXTRA_KINDS)}')
+                                 f'of {list(KINDS)}')
         models = {}
         for name in names:
             kind = kind_named(name)
