@@ -1,0 +1,188 @@
+"""apcs-fe: bring FE modal data into apcs plant files, and take apcs appendages to NASA 42.
+
+    apcs-fe import-ccx JOB --origin X Y Z --name NAME [--kind reflector] [--damping 0.005]
+                       [--body-origin X Y Z] [--dcm 9 numbers] [--out appendage.yaml]
+    apcs-fe import-flex42 FLEX --origin X Y Z --name NAME --mass M [--nodes NODEFILE]
+                       [--node-mass-matrix M.npy] [--out appendage.yaml]
+    apcs-fe export-flex42 PLANT.yaml --appendage NAME --out Flex_NAME.txt [--nodes-out F]
+
+``import-*`` print (or write) a plant-file ``appendages`` entry (docs/PLANT_FILE.md) whose P
+and H are computed by the import about the origin named with ``--origin`` (FE coordinates);
+``--body-origin`` and ``--dcm`` place that origin and the FE axes in the body frame (R and
+C_A^S of Eq. 16; default: the FE coordinates are the body's). Every value's ``source`` names
+the file it came from. ``export-flex42`` writes a 42 Flex file of one appendage of a plant
+file (Pf = Omega_AT, Hf = Omega_AR about the body origin; use REFPT_JOINT in 42).
+
+Bad input exits with status 2 and one line that names the file, the value and what was
+expected.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .errors import FEDataError, ParameterError
+from .modalset import ModalSet
+
+KINDS = ('reflector', 'paddle', 'generic')
+
+
+def _vector(values, what: str, size: int) -> np.ndarray:
+    array = np.asarray(values, dtype=float)
+    if array.size != size or not np.all(np.isfinite(array)):
+        raise ParameterError(f'{what}: got {values}, expected {size} finite numbers')
+    return array
+
+
+def _dcm(values) -> np.ndarray:
+    if values is None:
+        return np.eye(3)
+    dcm = _vector(values, '--dcm', 9).reshape(3, 3)
+    error = np.abs(dcm.T @ dcm - np.eye(3)).max()
+    if error > 1e-6 or np.linalg.det(dcm) < 0:
+        raise ParameterError(f'--dcm {values}: not a rotation matrix (|C^T C - I| = {error:.2e},'
+                             f' det {np.linalg.det(dcm):.3f}); expected a proper orthonormal '
+                             '3 x 3 matrix, row by row')
+    return dcm
+
+
+def appendage_yaml(modal_set: ModalSet, kind: str, origin_B, dcm_BA, source: str) -> str:
+    entry = modal_set.appendage_mapping(modal_set.name, kind, origin_B, dcm_BA, source)
+    text = yaml.safe_dump({'appendages': [entry]}, sort_keys=False, width=99)
+    return (f'# apcs-fe: {modal_set.mode_count} interface-fixed modes of {modal_set.name!r}, '
+            f'P and H about O_A = {modal_set.origin.tolist()} (FE coordinates)\n# from '
+            f'{source}\n{text}')
+
+
+def _emit(text: str, out: Path | None) -> None:
+    if out is None:
+        sys.stdout.write(text)
+    else:
+        out.write_text(text)
+        print(f'apcs-fe: wrote {out}', file=sys.stderr)
+
+
+def import_ccx(args) -> int:
+    from .calculix import import_calculix
+    origin = _vector(args.origin, '--origin', 3)
+    dcm = _dcm(args.dcm)
+    modal = import_calculix(args.job, origin, args.name, damping=args.damping)
+    body_origin = origin if args.body_origin is None else _vector(args.body_origin,
+                                                                  '--body-origin', 3)
+    _emit(appendage_yaml(modal, args.kind, body_origin, dcm,
+                         f'CalculiX job {args.job} (apcs-fe import-ccx)'), args.out)
+    return 0
+
+
+def import_flex42(args) -> int:
+    from .flex42 import flex42_to_modal_set, read_flex42, read_nodes42
+    origin = _vector(args.origin, '--origin', 3)
+    nodes = read_nodes42(args.nodes) if args.nodes else None
+    model = read_flex42(args.flex, node_count=None if nodes is None else
+                        nodes.positions_B.shape[0])
+    mass_matrix = np.load(args.node_mass_matrix) if args.node_mass_matrix else None
+    dcm = _dcm(args.dcm)
+    # a plant-file appendage entry holds the mass alone (the whole spacecraft's inertia is in
+    # the body section): the centre of mass defaults to O_A and the inertia to zero
+    com = inertia = None
+    if args.mass is not None:
+        com = origin if args.center_of_mass is None else _vector(args.center_of_mass,
+                                                                 '--center-of-mass', 3)
+        inertia = np.zeros((3, 3))
+    modal = flex42_to_modal_set(model, origin, args.name, mass=args.mass, center_of_mass=com,
+                                inertia_cm=inertia,
+                                nodes=nodes, node_mass_matrix=mass_matrix,
+                                allow_zero_coupling=args.allow_zero_coupling)
+    if args.damping is not None:
+        from dataclasses import replace
+        modal = replace(modal, damping=np.full(modal.mode_count, args.damping))
+    body_origin = origin if args.body_origin is None else _vector(args.body_origin,
+                                                                  '--body-origin', 3)
+    _emit(appendage_yaml(modal, args.kind, body_origin, dcm,
+                         f'NASA 42 Flex file {args.flex} (apcs-fe import-flex42)'), args.out)
+    return 0
+
+
+def export_flex42(args) -> int:
+    from apcs_dynamics.params import load_plant
+
+    from .flex42 import modal_set_to_flex42, write_flex42
+    plant = load_plant(args.plant)
+    app = next((a for a in plant.appendages if a.name == args.appendage), None)
+    if app is None:
+        names = [a.name for a in plant.appendages]
+        raise ParameterError(f'{args.plant}: no appendage {args.appendage!r}; it has {names}')
+    origin = np.zeros(3)
+    modal = ModalSet(name=app.name, frequencies=app.omega, damping=app.zeta, P=app.momenta.P,
+                     H=app.momenta.H, origin=origin, mass=app.mass, center_of_mass=origin,
+                     inertia=np.zeros((3, 3)), source=str(args.plant))
+    model = modal_set_to_flex42(modal, dcm_BA=app.dcm_BA, origin_B=app.origin_B,
+                                description=f'{plant.name} {app.name} (apcs-fe export-flex42)')
+    write_flex42(model, args.out)
+    print(f'apcs-fe: wrote {args.out}: {app.mode_count} modes of {app.name!r}, Pf = Omega_AT, '
+          'Hf = Omega_AR about the body origin (use REFPT_JOINT in the 42 SC file)',
+          file=sys.stderr)
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(prog='apcs-fe', description=__doc__.split('\n\n')[0],
+                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = top.add_subparsers(dest='command', required=True)
+
+    def placement(p):
+        p.add_argument('--origin', nargs=3, type=float, required=True, metavar=('X', 'Y', 'Z'),
+                       help='O_A, about which H is taken, in FE coordinates [m]')
+        p.add_argument('--name', required=True, help='appendage name')
+        p.add_argument('--kind', choices=KINDS, default='generic')
+        p.add_argument('--body-origin', nargs=3, type=float, metavar=('X', 'Y', 'Z'),
+                       help='R: O_A in the body frame [m] (default: --origin)')
+        p.add_argument('--dcm', nargs=9, type=float,
+                       help='C_A^S, FE axes to body axes, row by row (default: identity)')
+        p.add_argument('--out', type=Path, help='write here instead of standard output')
+
+    ccx = sub.add_parser('import-ccx', help='a CalculiX *FREQUENCY job (.dat, .frd, .inp)')
+    ccx.add_argument('job', type=Path)
+    placement(ccx)
+    ccx.add_argument('--damping', type=float, default=0.005, help='modal damping ratio [1]')
+    ccx.set_defaults(run=import_ccx)
+
+    flex = sub.add_parser('import-flex42', help='a NASA 42 Flex file')
+    flex.add_argument('flex', type=Path)
+    placement(flex)
+    flex.add_argument('--mass', type=float, help='appendage mass [kg] (42 keeps it in the SC '
+                      'file, not the Flex file)')
+    flex.add_argument('--center-of-mass', nargs=3, type=float, metavar=('X', 'Y', 'Z'))
+    flex.add_argument('--nodes', type=Path, help="42 Node file (the Flex file's node positions)")
+    flex.add_argument('--node-mass-matrix', type=Path,
+                      help='(6N, 6N) FE mass matrix of the nodes, .npy: needed when the Flex '
+                           "file's Pf and Hf are zero (42's NASTRAN converter writes zeros)")
+    flex.add_argument('--allow-zero-coupling', action='store_true',
+                      help='accept Pf = Hf = 0 as P = H = 0 (free-free modes)')
+    flex.add_argument('--damping', type=float, help="override the file's modal damping [1]")
+    flex.set_defaults(run=import_flex42)
+
+    export = sub.add_parser('export-flex42', help='one appendage of a plant file to 42')
+    export.add_argument('plant', type=Path)
+    export.add_argument('--appendage', required=True)
+    export.add_argument('--out', type=Path, required=True)
+    export.set_defaults(run=export_flex42)
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except (FEDataError, ParameterError, OSError) as exc:
+        print(f'apcs-fe: error: {exc}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())
