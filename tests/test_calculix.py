@@ -317,7 +317,8 @@ def cantilever(section: Section, length: float = 1.0, count: int = 10, tip: floa
 def l_frame(section: Section, shift=(0.0, 0.0, 0.0), tip: float = 0.4,
             per_leg: int = 8) -> FrameModel:
     """Leg a along x (1 m), leg b along y (0.6 m) from its end, clamped at the origin,
-    ``tip`` kg at the end of leg b; local y of both legs in the frame's plane."""
+    ``tip`` kg at the end of leg b. Leg a has its local y out of the frame's plane
+    (orientation z), leg b in it (orientation -x): the two sections are turned differently."""
     leg_a = [[1.0 * k / per_leg, 0.0, 0.0] for k in range(per_leg + 1)]
     leg_b = [[1.0, 0.6 * k / per_leg, 0.0] for k in range(1, per_leg + 1)]
     nodes = np.array(leg_a + leg_b) + np.asarray(shift, dtype=float)
@@ -453,7 +454,7 @@ def torsion_constant_of_ccx(section: Section, directory: Path) -> float:
 @needs_ccx
 def test_the_l_frame_with_an_asymmetric_section_and_a_tip_mass_agrees_with_the_frame_model(
         tmp_path):
-    section = Section.rect(0.03, 0.012)   # 2.5 : 1, a over local y in the frame's plane
+    section = Section.rect(0.03, 0.012)   # 2.5 : 1, 30 mm along local y
     # ccx's one-brick rectangle is stiffer in torsion than St Venant (Roark's J): measured
     # J x 1.147 (torsion frequency x 1.071) for 2.5 : 1. Give the frame model ccx's J, so
     # that what is compared is the rest.
@@ -464,9 +465,9 @@ def test_the_l_frame_with_an_asymmetric_section_and_a_tip_mass_agrees_with_the_f
     ccx = import_calculix(deck, origin=origin, name='l_frame')
     ours = frame.modal_set(l_frame(replace(section, J=j_ccx)), count, origin=origin,
                            rotary_inertia=True)
-    # measured (8 B32R per frame element): frequencies within 0.41 %, P within 0.4 %,
-    # H within 0.75 % of each mode's norm; ccx's bricks are a little stiffer (Poisson
-    # restraint at the clamp and the corner)
+    # measured (8 B32R per frame element): frequencies within 0.48 %, P within 0.25 %,
+    # H within 0.34 % of each mode's norm, shapes within 0.15 % of the largest; ccx's
+    # bricks are a little stiffer (Poisson restraint at the clamp and the corner knot)
     np.testing.assert_allclose(ccx.frequencies, ours.frequencies, rtol=1e-2)
     for k in range(count):
         sign = np.sign(np.concatenate([ccx.P[:, k], ccx.H[:, k]])
