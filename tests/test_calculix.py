@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from apcs_dynamics.modal import coupling_coefficients, ModalMomenta, skew
-from apcs_structures import calculix, frame
+from apcs_structures import frame
 from apcs_structures.calculix import (MassProperties, import_calculix, read_dat, read_frd,
                                       read_point_masses, run_ccx, write_deck)
 from apcs_structures.errors import FEDataError, FEModelError, SolverError
