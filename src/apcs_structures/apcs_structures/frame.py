@@ -182,8 +182,9 @@ _BEND_XZ = (2, 4, 8, 10)
 
 def _bending_stiffness(length: float) -> np.ndarray:
     L = length
-    return np.array([[12.0, 6 * L, -12.0, 6 * L], [6 * L, 4 * L * L, -6 * L, 2 * L * L],
-                     [-12.0, -6 * L, 12.0, -6 * L], [6 * L, 2 * L * L, -6 * L, 4 * L * L]]) / L ** 3
+    matrix = np.array([[12.0, 6 * L, -12.0, 6 * L], [6 * L, 4 * L * L, -6 * L, 2 * L * L],
+                       [-12.0, -6 * L, 12.0, -6 * L], [6 * L, 2 * L * L, -6 * L, 4 * L * L]])
+    return matrix / L ** 3
 
 
 def _bending_mass(length: float) -> np.ndarray:
@@ -195,8 +196,9 @@ def _bending_mass(length: float) -> np.ndarray:
 
 def _rotary_mass(length: float) -> np.ndarray:
     L = length
-    return np.array([[36.0, 3 * L, -36.0, 3 * L], [3 * L, 4 * L * L, -3 * L, -L * L],
-                     [-36.0, -3 * L, 36.0, -3 * L], [3 * L, -L * L, -3 * L, 4 * L * L]]) / (30.0 * L)
+    matrix = np.array([[36.0, 3 * L, -36.0, 3 * L], [3 * L, 4 * L * L, -3 * L, -L * L],
+                       [-36.0, -3 * L, 36.0, -3 * L], [3 * L, -L * L, -3 * L, 4 * L * L]])
+    return matrix / (30.0 * L)
 
 
 def element_matrices(length: float, section: Section, material: Material,
@@ -323,7 +325,7 @@ def validate(model: FrameModel) -> None:
         if not isinstance(node, (int, np.integer)) or not 0 <= node < count:
             raise FEModelError(f'{where}: clamped node index {node!r} out of range '
                                f'0..{count - 1}')
-    loose = [i for i in np.flatnonzero(~used) if i not in set(model.fixed)]
+    loose = [int(i) for i in np.flatnonzero(~used) if i not in set(model.fixed)]
     if loose:
         raise FEModelError(f'{where}: node(s) {loose[:10]} on no element and not clamped '
                            '(their DOFs would have no stiffness)')
