@@ -148,9 +148,9 @@ def paddle(frequencies_hz: tuple[float, float, float] | None = PADDLE_TARGETS_HZ
       (the panels and their hinge lines smeared, section general: Iy out-of-plane, Iz
       in-plane, J torsion) with ``stations_per_panel`` elements per panel, and a CFRP
       cross-member (r 25 mm, t 0.8 mm) at every station to nodes at y = +-width/2. Each
-      station's share of the panel mass, less the spine and cross-member masses, is lumped
-      on the spine and edge nodes such that the station's inertia about the centre line is
-      the uniform plate's, m w^2 / 12.
+      station's share of the panel mass (trapezoid rule along x), less the spine and
+      cross-member masses, is lumped on the spine and edge nodes such that the station's
+      inertia about the centre line is the uniform plate's, m w^2 / 12.
 
     Args:
         frequencies_hz: targets (out-of-plane bending, torsion, in-plane bending) [Hz]; the
@@ -281,14 +281,19 @@ def _paddle_model(spine, yoke_tube, cross, material, panels, panel_length, width
     for k, s in enumerate(spine_nodes):
         share = 0.5 if k in (0, count) else 1.0
         station = areal_mass * width * dx * share
-        # station 0's crossbar is part of the yoke (its mass counts against yoke_mass)
-        cross_mass = material.rho * cross.area * (width - (yoke_width if k == 0 else 0.0))
-        beams = share * dx * spine_mu + cross_mass
-        edge = (station - cross_mass) / 6.0      # 2 m_e (w/2)^2 + m_c w^2/12 = m w^2/12
-        centre = station - beams - 2.0 * edge
-        if centre < 0.0:
-            raise FEModelError(f'paddle: spine and cross-members ({beams:.3f} kg per '
-                               f'station) outweigh the panel mass left ({station:.3f} kg)')
+        # the station's cross-member (at station 0 only outboard of the yoke's crossbar,
+        # whose mass counts against yoke_mass): its mass and inertia about the centre line
+        inner = yoke_width / 2.0 if k == 0 else 0.0
+        mu_c = material.rho * cross.area
+        cross_mass = mu_c * 2.0 * (half - inner)
+        cross_inertia = mu_c * 2.0 * (half ** 3 - inner ** 3) / 3.0
+        # the rest on the spine node and the two edge nodes, such that the station's inertia
+        # about the centre line is the plate's: 2 m_e (w/2)^2 + cross_inertia = m w^2 / 12
+        edge = (station * width ** 2 / 12.0 - cross_inertia) / (width ** 2 / 2.0)
+        centre = station - share * dx * spine_mu - cross_mass - 2.0 * edge
+        if centre < 0.0 or edge < 0.0:
+            raise FEModelError(f'paddle: spine and cross-members outweigh the panel mass '
+                               f'left at station {k} ({station:.3f} kg)')
         b.mass(s, centre)
         for e in edge_nodes[k]:
             b.mass(e, edge)
