@@ -102,8 +102,9 @@ class MirrorPdParams:
             object.__setattr__(self, name, float(value))
         if not isinstance(self.joint, str) or not self.joint:
             raise _error('joint', self.joint, 'a non-empty joint name')
-        checks = (('period', self.period > 0, 'a period > 0'),
-                  ('drive_ratio', self.drive_ratio != 0, 'a non-zero drive ratio'),
+        if self.period <= 0:
+            raise _error('period', self.period, 'a period > 0')
+        checks = (('drive_ratio', self.drive_ratio != 0, 'a non-zero drive ratio'),
                   ('kp', self.kp >= 0, 'a gain >= 0'), ('kd', self.kd >= 0, 'a gain >= 0'),
                   ('rate_filter_frequency', 0 < self.rate_filter_frequency < math.pi / self.period,
                    f'a frequency in (0, pi/period = {math.pi / self.period:.4g}) rad/s'),

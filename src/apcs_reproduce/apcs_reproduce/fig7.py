@@ -121,6 +121,7 @@ def plot(result: dict, path: Path) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     f = result['frequency_hz']
     lo, hi = result['band_hz']
@@ -139,8 +140,13 @@ def plot(result: dict, path: Path) -> None:
         for x in (zero, pole):
             ax.axvline(x, color='gray', ls=':', lw=0.8)
         ax.grid(True, which='both', alpha=0.3)
+        ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    phase.set_xticks([w for w in (2, 3, 4, 5, 6, 7, 8, 10, 12, 15)
+                      if w_line[0] <= w <= w_line[-1]])
     mag.set_ylabel('|theta_E / T_E| [dB rad/(N m)]')
-    mag.set_title(f'Fig. 7: apparatus 1 transfer function (zero {zero:.2f}, pole {pole:.3f} rad/s)')
+    mag.set_title(f'Fig. 7: apparatus 1 transfer function (zero {zero:.2f}, pole '
+                  f'{pole:.3f} rad/s)')
     mag.legend(fontsize=8)
     phase.set_ylabel('phase [deg]')
     phase.set_yticks([-270, -180, -90, 0, 90])

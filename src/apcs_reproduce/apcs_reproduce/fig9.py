@@ -129,7 +129,7 @@ def closed_loop(model: Apparatus2, params) -> dict:
     command = np.concatenate([Gamma * Dc[0, 1], Bc[:, 1]])
     out = np.concatenate([c_beam, np.zeros(2)])
     z = np.linalg.eigvals(closed)
-    s = np.log(z.astype(complex)) / T
+    s = np.log(z[np.abs(z) > 1e-9].astype(complex)) / T     # the filter state's z is ~0
     dc = float(out @ np.linalg.solve(np.eye(closed.shape[0]) - closed, command))
     boom = s[np.argmin(np.abs(np.abs(s.imag) - model.locked_frequency))]
     return {'z': z, 's': s, 'dc_gain': dc, 'boom_pole': complex(boom.real, abs(boom.imag)),
@@ -285,6 +285,7 @@ def run(out: Path, quick: bool = False, domain_id: int | None = None) -> list[Cl
     fit = fit_ringing(measured['time'][tail], measured['beam'][tail])
     loop = closed_loop(table2, params)
     boom = loop['boom_pole']
+    boom_plant_file = closed_loop(plant_file, params)['boom_pole']
     pole_damped = boom.imag
     nyquist = math.pi / params.period      # a negative real z has Im(ln z / T) = pi / T
     drive_pair = [complex(v) for v in loop['s']
@@ -293,6 +294,7 @@ def run(out: Path, quick: bool = False, domain_id: int | None = None) -> list[Cl
     values = {**match, 'fit': fit, 'closed_loop_poles_s': [[v.real, v.imag] for v in loop['s']],
               'closed_loop_poles_abs_z': [float(abs(v)) for v in loop['z']],
               'boom_pole_s': [boom.real, boom.imag], 'dc_gain': loop['dc_gain'],
+              'boom_pole_plant_file_s': [boom_plant_file.real, boom_plant_file.imag],
               'analytic_steady_state': loop['analytic_steady_state'],
               'locked_mirror_frequency': table2.locked_frequency,
               'free_mirror_frequency': table2.free_frequency, 'bare_boom_frequency': table2.w_ASB,
@@ -322,7 +324,9 @@ def run(out: Path, quick: bool = False, domain_id: int | None = None) -> list[Cl
               paper='the experimental result has the same vibration frequency as the analysis',
               ours=(f'ringing at {fit["frequency"]:.5f} rad/s (fit after t = '
                     f'{STEP_AT_S + SETTLE_S:g} s, amplitude {fit["amplitude"] / step:.2e} of the '
-                    f'step); closed-loop boom pole {pole_damped:.5f} rad/s ({frequency_error:+.1e}),'
+                    f'step); closed-loop boom pole {pole_damped:.5f} rad/s '
+                    f'({frequency_error:+.1e}; '
+                    f'{fit["frequency"] / boom_plant_file.imag - 1:+.0e} from the plant file\'s),'
                     f' decay {fit["sigma"]:.4f} /s vs {-boom.real:.4f}; mirror locked '
                     f'w_ASB/sqrt(C) = {table2.locked_frequency:.4f}, free '
                     f'{table2.free_frequency:.4f}, bare boom {table2.w_ASB:g} rad/s; drive pair '
@@ -337,7 +341,8 @@ def run(out: Path, quick: bool = False, domain_id: int | None = None) -> list[Cl
               paper='the experimental result has the same offset against a step command of '
                     '0.05 deg as the analysis',
               ours=(f'steady state {math.degrees(fit["steady_state"]):.6f} deg = {ratio:.6f} of '
-                    f'the command (offset {math.degrees(fit["steady_state"]) - STEP_DEG:+.1e} deg);'
+                    f'the command (offset '
+                    f'{math.degrees(fit["steady_state"]) - STEP_DEG:+.1e} deg);'
                     f' analytic Kp / (Kp + k_p) = {loop["analytic_steady_state"]:g} (k_p = '
                     f'{table2.k_p:g}: no offset), DC gain of the sampled loop '
                     f'{loop["dc_gain"]:.6f}'),

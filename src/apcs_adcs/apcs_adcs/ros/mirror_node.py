@@ -14,12 +14,12 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from apcs_common.lockstep import TickGate, format_time, period_ns
 from apcs_common.ros.convert import (diagnostic_array, joint_state, joint_values, stamp_ns,
                                      vector3_array)
+from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -29,7 +29,7 @@ APM, COMMAND = 'sensors/apm', 'adcs/command'
 DEFAULT_NAMESPACE = '/apcs'
 
 
-class MirrorPdNode(Node):
+class MirrorPdNode(BusNode):
     """Thin adapter around :class:`apcs_adcs.mirror.MirrorPd`."""
 
     def __init__(self, **kwargs):
