@@ -27,8 +27,8 @@ the analytic references) and added with ``rotary_inertia=True`` (the prism's ful
 inertia, closer to a solid-element solver such as CalculiX's expanded B32).
 
 Public functions: ``element_matrices``, ``element_axes``, ``validate``, ``assemble``,
-``solve_modes`` (lowest interface-fixed modes) and ``modal_set`` (their P, H about an origin,
-as a ModalSet).
+``floating_nodes``, ``transformed``, ``solve_modes`` (lowest interface-fixed modes) and
+``modal_set`` (their P, H about an origin, as a ModalSet).
 """
 
 from __future__ import annotations
@@ -375,6 +375,26 @@ def assemble(model: FrameModel, rotary_inertia: bool = False,
     if sparse:
         return K.tocsr(), M.tocsr()
     return K.toarray(), M.toarray()
+
+
+def transformed(model: FrameModel, dcm: np.ndarray, offset=(0.0, 0.0, 0.0),
+                name: str | None = None) -> FrameModel:
+    """The same structure turned by ``dcm`` and moved by ``offset`` [m]: nodes
+    r -> dcm r + offset, element orientations -> dcm o, point-mass inertias -> dcm I dcm^T.
+    With dcm = C_A^S and offset = R this takes a model in appendage coordinates to the body
+    frame; with dcm = C^T and offset = -C^T R, back."""
+    dcm = np.asarray(dcm, dtype=float)
+    if dcm.shape != (3, 3) or not np.allclose(dcm @ dcm.T, np.eye(3), atol=1e-12) \
+            or np.linalg.det(dcm) < 0.0:
+        raise FEModelError(f'transformed: dcm {dcm.tolist()} is not a rotation matrix')
+    offset = np.asarray(offset, dtype=float)
+    elements = tuple(Element(el.i, el.j, el.section, el.material,
+                             tuple(float(v) for v in dcm @ np.asarray(el.orientation, float)))
+                     for el in model.elements)
+    masses = tuple(PointMass(pm.node, pm.mass, dcm @ np.asarray(pm.inertia, float) @ dcm.T)
+                   for pm in model.point_masses)
+    return FrameModel(np.asarray(model.nodes, dtype=float) @ dcm.T + offset, elements, masses,
+                      model.fixed, model.name if name is None else name)
 
 
 def fixed_dofs(model: FrameModel) -> np.ndarray:
