@@ -18,7 +18,7 @@ from apcs_dynamics.modal import (ModalMomenta, coupling_coefficients, rigid_body
 from apcs_structures import structures
 from apcs_structures.errors import FEModelError
 from apcs_structures.frame import (Element, FrameModel, Material, PointMass, Section, assemble,
-                                   element_axes, modal_set, solve_modes)
+                                   element_axes, modal_set, solve_modes, transformed)
 
 STEEL = Material(E=210e9, G=81e9, rho=7850.0, name='steel')
 BETA_L = np.array([1.8751040687119611, 4.6940911329741745, 7.8547574382376126])
@@ -294,6 +294,18 @@ def test_a_turned_and_moved_model_has_the_same_frequencies_and_turned_momenta():
     np.testing.assert_allclose(moved.inertia, C @ still.inertia @ C.T,
                                atol=1e-12 * np.abs(still.inertia).max())
     np.testing.assert_allclose(moved.center_of_mass, C @ still.center_of_mass + d, atol=1e-12)
+
+
+def test_transformed_turns_nodes_orientations_and_inertias_like_the_hand_built_model():
+    C, d = rotation_matrix(), np.array([2.0, -1.0, 0.5])
+    by_hand, turned = l_frame(C, d), transformed(l_frame(), C, d)
+    np.testing.assert_allclose(turned.nodes, by_hand.nodes, atol=1e-15)
+    for a, b in zip(turned.elements, by_hand.elements):
+        np.testing.assert_allclose(a.orientation, b.orientation, atol=1e-15)
+    np.testing.assert_allclose(turned.point_masses[0].inertia, by_hand.point_masses[0].inertia,
+                               atol=1e-15)
+    with pytest.raises(FEModelError, match='not a rotation matrix'):
+        transformed(l_frame(), np.diag([1.0, 1.0, -1.0]))
 
 
 def test_h_about_another_origin_follows_the_parallel_axis_theorem():
