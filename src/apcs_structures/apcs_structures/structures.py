@@ -5,7 +5,7 @@ tools/derive_ets6_plant.py (its header gives the public figures and the reasonin
 tabulates them. Each builder returns a ``Structure``: the FrameModel (interface nodes clamped)
 plus the node groups and the numbers it was built from.
 
-- ``paddle``: one solar wing, 2 m V-shaped CFRP yoke + 4 panels of 3 x 2.4 m (12 m), 89.5 kg;
+- ``paddle``: one solar wing, 2 m braced CFRP yoke + 4 panels of 3 x 2.4 m (12 m), 89.5 kg;
   panels as a fishbone grid (an equivalent centre-line spine with cross-members at every
   station carrying the panel mass to the edges, so that the width inertia is the plate's).
   The spine's Iy, Iz, J are tuned so that the first out-of-plane bending, torsion and
@@ -141,8 +141,8 @@ def paddle(frequencies_hz: tuple[float, float, float] | None = PADDLE_TARGETS_HZ
       X, not joined where they cross: without them the trapezoid is a four-bar linkage, and
       a V meeting in one point an in-plane hinge, held only by the tubes' bending), and a
       crossbar of the same tube between the yoke's hinges (it carries the wing's root moments
-      into the yoke); the rest of ``yoke_mass``
-      (hinges, brackets) as point masses at the two yoke-panel hinges;
+      into the yoke); the rest of ``yoke_mass`` (hinges, brackets) as point masses at the
+      two yoke-panel hinges;
     - panels: ``panels`` x ``panel_length`` along x, ``width`` across, ``areal_mass``
       [kg/m^2] (substrate, cells, harness); a centre-line spine of equivalent stiffness
       (the panels and their hinge lines smeared, section general: Iy out-of-plane, Iz
