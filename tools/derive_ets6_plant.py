@@ -9,26 +9,32 @@ boom parameters, and physical reasoning. Every assumption is a named constant be
 reasoning; every number written to the plant file is derived from them, and its ``source``
 text says how.
 
-Models (all lumped-mass, mass-normalised, interface-fixed; DOF order ux uy uz rx ry rz):
+Models (interface-fixed, mass-normalised; DOF order ux uy uz rx ry rz):
 
-- solar paddles: Euler-Bernoulli cantilever (Hermite beam elements, lumped masses with the
-  strips' rotary inertia) for the out-of-plane and in-plane bending modes, a torsion rod with
-  the panels' polar inertia for the torsion mode; stiffness scaled to the chosen frequency;
-- main reflector: offset-paraboloid shell lumped on a polar grid plus rim ring and two
-  deployment arms; three modes of the (rigid) dish rotating on the flexibility of its two-point
-  hinge support about the principal axes through the hinge-line midpoint, plus one dish
-  bending mode (rim flapping about the arm attachments, M-orthogonalised to the others);
+- solar paddles: the apcs_structures FE model ``structures.paddle`` (3-D Euler-Bernoulli
+  frame, consistent mass: CFRP tube yoke, equivalent spine with cross-members carrying the
+  panel mass; docs/FE.md), its spine tuned to the first out-of-plane, torsion and in-plane
+  frequencies below; the modes retained by their effective mass within the controllers' band;
+- main reflector: the apcs_structures FE model ``structures.reflector`` (offset paraboloid of
+  CFRP tube ribs and rim carrying the shell mass, two CFRP deployment arms clamped at the two
+  hinges: paper Fig. 3), untuned, as validated against CalculiX (tests/test_calculix.py); the
+  modes retained by their beam sensitivity; K_V from the dish's best-fit rigid motion per FE
+  mode (``reflector_beam_sensitivity``);
 - subreflector support: the paper's Table 3 critical mode, one per lateral direction, built
-  as the antenna tower + boom assembly rocking on the compliance of its base;
-- whole spacecraft: bus box plus every part's rigid mass properties by parallel-axis sums.
+  as the antenna tower + boom assembly rocking on the compliance of its base (lumped masses:
+  Table 3 is the paper's own FE data for the boom; the FE tube ``structures.boom`` does not
+  give its Phi_AS, Phi'_AS, see ``fe_boom_check``);
+- whole spacecraft: bus box plus every part's rigid mass properties (the paddles' and the
+  reflector's from their FE mass matrices) by parallel-axis sums.
 
 P and H are the translation and rotation rows of R^T M Phi (R the rigid-body modes about the
 appendage origin), i.e. P = sum m_i phi_i, H = sum (r_i x m_i phi_i + I_i sigma_i).
 
-Run from the repository root (numpy and scipy only; the YAML is written as plain text):
+Run from the repository root with the project's venv (numpy, scipy, apcs_structures,
+apcs_dynamics; the YAML is written as plain text):
 
-    python tools/derive_ets6_plant.py            # writes the file and prints a table
-    python tools/derive_ets6_plant.py --out X    # write elsewhere
+    .venv/bin/python tools/derive_ets6_plant.py            # writes the file and prints a table
+    .venv/bin/python tools/derive_ets6_plant.py --out X    # write elsewhere
 """
 
 from __future__ import annotations
@@ -38,7 +44,7 @@ import json
 import math
 import sys
 import textwrap
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -46,6 +52,12 @@ import scipy.linalg
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = REPO / 'ros2_ws' / 'config' / 'plants' / 'ets6.yaml'
+sys.path[:0] = [str(package) for package in sorted((REPO / 'src').glob('*'))
+                if (package / package.name).is_dir() and str(package) not in sys.path]
+
+from apcs_dynamics import modal                               # noqa: E402
+from apcs_structures import frame, structures                 # noqa: E402
+from apcs_structures.modalset import ModalSet                 # noqa: E402
 
 TWO_PI = 2.0 * math.pi
 
@@ -68,7 +80,7 @@ BUS_SIZE = np.array([3.0, 2.0, 2.8])   # m, x (E-W) * y (N-S) * z (earth-anti-ea
 WHEEL_MOMENTUM = np.zeros(3)  # N m s. Public figure: zero-momentum 3-axis control (reaction
 #                             wheels run about zero bias).
 
-# --- solar paddles ---------------------------------------------------------------------------
+# --- solar paddles (apcs_structures.structures.paddle; docs/FE.md) -----------------------------
 PADDLE_SPAN = 30.0          # m tip to tip (public figure).
 PADDLE_YOKE_LENGTH = 2.0    # m: yoke from the drive (SADM) to the first panel; keeps the panels
 #                             out of the shadow of the bus and its deployed appendages.
@@ -79,9 +91,11 @@ PADDLE_WIDTH = 2.4          # m panel width: 2 wings x 4 x 3 m x 2.4 m = 57.6 m^
 PADDLE_PANEL_AREAL_MASS = 2.9   # kg/m^2: CFRP-skin honeycomb substrate, Si cells and cover
 #                             glass, harness, hinges and hold-down points (rigid panels of the
 #                             1990s: 2.5-3.5 kg/m^2).
-PADDLE_YOKE_MASS = 6.0      # kg: CFRP tube frame and its hinges.
-PADDLE_YOKE_WIDTH = 1.0     # m: effective width of the V-shaped yoke for its rotary inertia.
-PADDLE_ELEMENTS_PER_M = 3   # beam elements per metre (42 elements of 1/3 m over 14 m).
+PADDLE_YOKE_MASS = 6.0      # kg: CFRP tube frame (r 40 mm, t 1.2 mm) and its hinges.
+PADDLE_YOKE_WIDTH = 1.0     # m: the V-shaped yoke meets the inner hinge line at y = +-0.5 m.
+PADDLE_ROOT_WIDTH = 0.3     # m: the yoke's two root fittings on the drive flange (the
+#                             interface, both clamped) at y = +-0.15 m.
+PADDLE_STATIONS_PER_PANEL = 4   # FE stations (spine elements, cross-members) per panel.
 F_PADDLE_OUT_OF_PLANE = 0.12  # Hz. Large rigid-panel wings of the era: 0.1-0.2 Hz; a 14 m
 #                             four-panel wing with a 2 m yoke, whose flexibility is in the
 #                             panel hinges and the yoke, sits near the low end.
@@ -90,37 +104,49 @@ F_PADDLE_TORSION = 0.40     # Hz. Typical 0.3-0.5 Hz: the 2.4 m wide panels give
 #                             stiffness.
 F_PADDLE_IN_PLANE = 0.70    # Hz. Typical 0.5-1 Hz: in-plane the wing is 2.4 m deep, the
 #                             stiffness is that of the yoke and the hinge pairs.
+#                             The FE spine's Iy, J, Iz (the panels and hinge lines smeared) are
+#                             tuned by structures.paddle so that the first mode of each family
+#                             is at these three frequencies; the others follow from the FE model.
 ZETA_PADDLE = 0.005         # structural damping of a hinged CFRP wing (brief: ~0.005).
+PADDLE_MODES_COMPUTED = 12  # lowest FE modes computed (to ~4 Hz).
+PADDLE_BAND_HZ = 1.0        # Hz: retention band. The paddles reach the beam only through the
+#                             body; the ACS (crossover 0.012 Hz, roll-off 0.04 Hz) and the ADCS
+#                             (crossover 0.3 Hz, the boom resonance it gain-stabilises at
+#                             1-1.2 Hz) act below 1 Hz. Above it a wing mode's mass is left in
+#                             the rigid body (modal truncation; body.inertia has all of it).
+PADDLE_MIN_SHARE = 0.05     # retain a mode in the band if it carries >= 5 % of the wing's mass
+#                             (P_j^2/m) or of its inertia about the root (H_j^2/I_jj) in some
+#                             direction j.
 
-# --- main reflector --------------------------------------------------------------------------
+# --- main reflector (apcs_structures.structures.reflector; docs/FE.md) --------------------------
 REFL_DIAMETER = 3.5         # m, projected aperture (paper: 3.5 m main reflector).
 REFL_FOCAL_LENGTH = 2.8     # m, parent paraboloid: F/D = 0.8 on the projected aperture, usual
 #                             for an offset multibeam reflector.
 REFL_OFFSET = 2.0           # m, aperture centre from the parent axis: clearance 0.25 m between
 #                             the aperture and the parent axis (no blockage by the subreflector).
-REFL_SHELL_AREAL_MASS = 2.2   # kg/m^2 over the curved surface: CFRP skins on honeycomb
-#                             (~1.6 kg/m^2) plus the radial back ribs (~0.6 kg/m^2).
-REFL_RIM_MASS = 3.0         # kg: edge stiffening ring.
-REFL_ARM_MASS = 2.5         # kg each: two CFRP deployment arms with the moving halves of the
-#                             hinges and latches (the paper: connected at two points via its
-#                             deployment mechanisms, Fig. 3).
+REFL_SHELL_AREAL_MASS = 1.6   # kg/m^2 over the curved surface: CFRP skins on honeycomb, lumped
+#                             on the FE dish nodes; the 12 radial back ribs (CFRP tubes r 40 mm,
+#                             t 0.8 mm) and the rim ring (r 30 mm, t 0.9 mm) are FE members with
+#                             their own mass (together ~0.65 kg/m^2 more).
+REFL_ARM_MASS = 2.5         # kg each: two CFRP deployment arms (tube r 40 mm, t 1.0 mm) with the
+#                             moving halves of the hinges and latches (the paper: connected at
+#                             two points via its deployment mechanisms, Fig. 3).
 REFL_HINGE_HALF_SPACING = 0.6   # m: the two hinges at y = +-0.6 m on the east (+x) face.
 REFL_HINGE_Z = -1.0         # m: hinge height on the east face, level with the dish's inner part.
-REFL_ARM_ATTACH_INSET = 0.8  # m: arms meet the dish back 0.8 m inboard of the aperture centre
-#                             (toward the bus), 0.15 m behind the surface.
-REFL_ARM_STANDOFF = 0.15    # m.
-F_REFL_FLAP = 2.5           # Hz: dish rotating about the hinge line (the softest direction of a
-#                             two-point support). Deployed antennas are specified above ~1-2 Hz
-#                             to stay a decade clear of the ACS and the paddle modes, and a
-#                             3.5 m dish on latched hinges reaches 2-4 Hz; Fig. 11 sweeps this
-#                             rigidity and finds the beam deviation far below 0.001 deg, so a
-#                             mid-range nominal is taken (checked below with the paper's pulse).
-F_REFL_TWIST = 3.2          # Hz: rotation about the arm direction, resisted by differential
-#                             out-of-plane stiffness of the two hinges 1.2 m apart.
-F_REFL_SWAY = 4.0           # Hz: rotation about the remaining axis (dish swinging sideways),
-#                             resisted by differential axial stiffness of the arms.
-F_REFL_BENDING = 8.0        # Hz: first dish (shell) bending relative to its back support; a
-#                             ribbed CFRP sandwich dish of 3.5 m is well above the support modes.
+#                             The rest of the reflector (12 ribs of 4 elements, rim with 2
+#                             elements per rib bay, arms to the ribs' second station, CFRP
+#                             E 120 GPa, G 45 GPa, 1600 kg/m^3) is structures.reflector's
+#                             default, as validated against CalculiX; its frequencies are the FE
+#                             model's own (2.7-14 Hz for the retained modes, against 2.5-8 Hz
+#                             assumed by the earlier lumped model): all a decade above the ADCS
+#                             crossover and above the boom resonance, so no controller depends
+#                             on them, and Fig. 11 sweeps the rigidity anyway; not tuned.
+REFL_MODES_COMPUTED = 16    # lowest FE modes computed (to ~90 Hz).
+REFL_MIN_BEAM_SHARE = 0.01  # retain a reflector mode if its quasi-static beam response to a
+#                             body angular acceleration, max_ij |K_V,ik Omega_AR,jk| / w_k^2,
+#                             is >= 1 % of the largest mode's: the reflector is kept for its
+#                             share of the pointing error (the body sees its modes only far
+#                             above the ACS band; their mass stays in the rigid body).
 ZETA_REFL = 0.005           # CFRP with latched hinges, lightly damped.
 BEAM_DEVIATION_FACTOR = 0.85  # BDF of the main reflector: Lo's formula
 #                             BDF = (1 + k (D/4F)^2)/(1 + (D/4F)^2), k ~ 0.36 for a ~-10 dB
@@ -170,8 +196,8 @@ GREGORIAN_MAGNIFICATION = 3.0   # M = a/b of the dual-reflector optics (feed-sid
 #                             offset dual reflector with a compact feed array.
 
 # =============================================================================================
-# Lumped-mass helpers (same definitions as apcs_dynamics.modal, kept here so the script is
-# standalone).
+# Lumped-mass helpers for the tower + boom model (same definitions as apcs_dynamics.modal;
+# cross_check compares them).
 # =============================================================================================
 
 
@@ -258,126 +284,85 @@ def check_mass_normalised(body: Lumped, modes: np.ndarray, what: str) -> float:
 
 
 # =============================================================================================
-# Solar paddle: cantilever Euler-Bernoulli beam (bending) and torsion rod, lumped masses.
+# Solar paddles and main reflector: the apcs_structures FE models (docs/FE.md).
 # =============================================================================================
 
 
 @dataclass
-class PaddleModel:
-    body: Lumped                  # paddle frame: x_a along the span from the root, y_a in-plane
-    #                               across the panels, z_a normal to the cells
-    modes: np.ndarray             # (6N, 3): out-of-plane bending, torsion, in-plane bending
-    omega: np.ndarray             # rad/s
-    stiffness: dict[str, float]   # EI_out, GJ, EI_in [N m^2]
-    mass: float
-    length: float
-    P: np.ndarray = field(default=None)
-    H: np.ndarray = field(default=None)
+class FEAppendage:
+    """An appendage from the apcs_structures frame FE model.
+
+    ``computed`` holds the lowest FE modes (P, H about the appendage origin, the FE mass matrix
+    and shapes, the rigid mass properties of the whole FE model); ``modes`` the retained ones
+    (``computed.select(retained)``), which go to the plant file.
+    """
+
+    structure: structures.Structure
+    computed: ModalSet
+    retained: tuple[int, ...]
+    share: np.ndarray              # (n_computed,) the retention measure of every computed mode
+    K_V: np.ndarray | None = None            # (2, n_retained), reflector only
+    K_V_computed: np.ndarray | None = None   # (2, n_computed)
+    K_V_area: np.ndarray | None = None       # (2, n_computed): area-weighted fit (comparison)
+
+    @property
+    def modes(self) -> ModalSet:
+        return self.computed.select(list(self.retained))
+
+    @property
+    def omega(self) -> np.ndarray:
+        return self.modes.frequencies
+
+    @property
+    def P(self) -> np.ndarray:
+        return self.modes.P
+
+    @property
+    def H(self) -> np.ndarray:
+        return self.modes.H
+
+    @property
+    def mass(self) -> float:
+        return float(self.computed.mass)
+
+    @property
+    def origin(self) -> np.ndarray:
+        return self.computed.origin
 
 
-def _beam_stiffness(n_el: int, dx: float) -> np.ndarray:
-    """Hermite cubic beam, unit EI, DOFs (w_i, dw/dx_i) for nodes 0..n_el."""
-    k = np.array([[12, 6 * dx, -12, 6 * dx], [6 * dx, 4 * dx ** 2, -6 * dx, 2 * dx ** 2],
-                  [-12, -6 * dx, 12, -6 * dx], [6 * dx, 2 * dx ** 2, -6 * dx, 4 * dx ** 2]])
-    k = k / dx ** 3
-    K = np.zeros((2 * (n_el + 1), 2 * (n_el + 1)))
-    for e in range(n_el):
-        idx = slice(2 * e, 2 * e + 4)
-        K[idx, idx] += k
-    return K
+def paddle_length() -> float:
+    return (PADDLE_SPAN - BUS_SIZE[1]) / 2.0
 
 
-def _first_mode(K: np.ndarray, M: np.ndarray) -> tuple[float, np.ndarray]:
-    values, vectors = scipy.linalg.eigh(K, M, subset_by_index=[0, 0])
-    return float(values[0]), vectors[:, 0]
+def build_paddle() -> FEAppendage:
+    """One wing as ``structures.paddle`` (paddle frame: x along the span from the drive, y
+    in-plane across the panels, z normal to the cells), its spine tuned to the three
+    frequencies; modes retained by ``PADDLE_BAND_HZ`` and ``PADDLE_MIN_SHARE``."""
+    panel_length = (paddle_length() - PADDLE_YOKE_LENGTH) / PADDLE_PANELS
+    built = structures.paddle(
+        frequencies_hz=(F_PADDLE_OUT_OF_PLANE, F_PADDLE_TORSION, F_PADDLE_IN_PLANE),
+        panels=PADDLE_PANELS, panel_length=panel_length, width=PADDLE_WIDTH,
+        areal_mass=PADDLE_PANEL_AREAL_MASS, yoke_length=PADDLE_YOKE_LENGTH,
+        yoke_width=PADDLE_YOKE_WIDTH, root_width=PADDLE_ROOT_WIDTH,
+        yoke_mass=PADDLE_YOKE_MASS, stations_per_panel=PADDLE_STATIONS_PER_PANEL)
+    computed = frame.modal_set(built.model, PADDLE_MODES_COMPUTED, origin=built.origin,
+                               damping=ZETA_PADDLE, name='paddle')
+    share = paddle_shares(computed)
+    in_band = computed.frequencies < TWO_PI * PADDLE_BAND_HZ
+    retained = tuple(int(k) for k in np.flatnonzero(in_band & (share >= PADDLE_MIN_SHARE)))
+    families = tuple(built.parameters['mode_index'])
+    if not set(families) <= set(retained):
+        raise AssertionError(f'paddle: the first out-of-plane, torsion and in-plane modes '
+                             f'{families} are not all retained ({retained})')
+    return FEAppendage(built, computed, retained, share)
 
 
-def build_paddle() -> PaddleModel:
-    length = (PADDLE_SPAN - BUS_SIZE[1]) / 2.0
-    panel_length = length - PADDLE_YOKE_LENGTH
-    n_el = int(round(length * PADDLE_ELEMENTS_PER_M))
-    dx = length / n_el
-    s = np.linspace(0.0, length, n_el + 1)
-    mid = 0.5 * (s[:-1] + s[1:])
-    in_yoke = mid < PADDLE_YOKE_LENGTH
-    panel_mass = PADDLE_PANEL_AREAL_MASS * panel_length * PADDLE_WIDTH
-    mu = np.where(in_yoke, PADDLE_YOKE_MASS / PADDLE_YOKE_LENGTH, panel_mass / panel_length)
-    width = np.where(in_yoke, PADDLE_YOKE_WIDTH, PADDLE_WIDTH)
-    m_el = mu * dx
-    nodal_mass = np.zeros(n_el + 1)
-    spin = np.zeros(n_el + 1)            # about x_a: sum (m_e/2) w_e^2/12 (panel polar inertia)
-    for e in range(n_el):
-        for node in (e, e + 1):
-            nodal_mass[node] += 0.5 * m_el[e]
-            spin[node] += 0.5 * m_el[e] * width[e] ** 2 / 12.0
-    strip = nodal_mass * dx ** 2 / 12.0  # each node's strip (length dx) about its own centre
-    inertia = np.zeros((n_el + 1, 3, 3))
-    inertia[:, 0, 0] = spin
-    inertia[:, 1, 1] = strip
-    inertia[:, 2, 2] = spin + strip
-    body = Lumped(np.column_stack([s, np.zeros_like(s), np.zeros_like(s)]), nodal_mass,
-                  inertia)
-
-    free = slice(2, None)                # node 0 (the drive root) clamped
-    K_unit = _beam_stiffness(n_el, dx)[free, free]
-
-    def bending(rotary: np.ndarray, f_hz: float) -> tuple[float, np.ndarray, np.ndarray]:
-        M = np.diag(np.column_stack([nodal_mass, rotary]).ravel())[free, free]
-        lam, vec = _first_mode(K_unit, M)
-        ei = (TWO_PI * f_hz) ** 2 / lam
-        w = np.concatenate([[0.0], vec[0::2]])
-        slope = np.concatenate([[0.0], vec[1::2]])
-        sign = np.sign(w[-1])
-        return ei, sign * w, sign * slope
-
-    modes = np.zeros((6 * body.count, 3))
-    # out-of-plane: displacement along z_a, rotation about y_a = -dw/dx
-    ei_out, w, slope = bending(inertia[:, 1, 1], F_PADDLE_OUT_OF_PLANE)
-    modes[2::6, 0] = w
-    modes[4::6, 0] = -slope
-    # torsion rod: rotation about x_a, polar inertia per node
-    k_t = np.zeros((n_el + 1, n_el + 1))
-    for e in range(n_el):
-        k_t[e:e + 2, e:e + 2] += np.array([[1.0, -1.0], [-1.0, 1.0]]) / dx
-    lam, vec = _first_mode(k_t[1:, 1:], np.diag(spin[1:]))
-    gj = (TWO_PI * F_PADDLE_TORSION) ** 2 / lam
-    theta = np.concatenate([[0.0], vec]) * np.sign(vec[-1])
-    modes[3::6, 1] = theta
-    # in-plane: displacement along y_a, rotation about z_a = +dv/dx
-    ei_in, v, slope = bending(inertia[:, 2, 2], F_PADDLE_IN_PLANE)
-    modes[1::6, 2] = v
-    modes[5::6, 2] = slope
-
-    check_mass_normalised(body, modes, 'paddle')
-    omega = TWO_PI * np.array([F_PADDLE_OUT_OF_PLANE, F_PADDLE_TORSION, F_PADDLE_IN_PLANE])
-    model = PaddleModel(body, modes, omega, {'EI_out': ei_out, 'GJ': gj, 'EI_in': ei_in},
-                        float(nodal_mass.sum()), length)
-    model.P, model.H = body.momenta(modes, np.zeros(3))
-    return model
-
-
-# =============================================================================================
-# Main reflector: offset paraboloid on two hinges.
-# =============================================================================================
-
-
-@dataclass
-class ReflectorModel:
-    body: Lumped                   # body-frame coordinates
-    dish: np.ndarray               # (N,) bool: shell and rim nodes
-    origin: np.ndarray             # hinge-line midpoint O_A
-    hinges: np.ndarray             # (2, 3)
-    focus: np.ndarray              # prime focus F1 (moves with the dish)
-    centre: np.ndarray             # aperture centre point on the surface
-    modes: np.ndarray
-    omega: np.ndarray
-    axes: np.ndarray               # (3, 3) rotation axes of the three support modes (columns)
-    axis_inertia: np.ndarray       # (3,) inertia about them through O_A
-    P: np.ndarray = None
-    H: np.ndarray = None
-    K_V: np.ndarray = None
-    bending_fraction: float = 0.0  # share of the bending shape left after orthogonalisation
-    shell_area: float = 0.0
+def paddle_shares(modes: ModalSet) -> np.ndarray:
+    """Per mode, the largest share of the rigid property in one direction: max over j of
+    P_jk^2 / m and H_jk^2 / I_jj (about the appendage origin)."""
+    mass_share = modes.P ** 2 / modes.mass
+    inertia_share = modes.H ** 2 / np.diag(modes.inertia)[:, None]
+    return np.vstack([mass_share, inertia_share]).max(axis=0)
 
 
 def lo_bdf(diameter: float, focal_length: float, k: float = LO_TAPER_K) -> float:
@@ -399,134 +384,128 @@ def dish_geometry() -> dict[str, np.ndarray]:
             'u_dish': centre_rel / np.linalg.norm(centre_rel)}
 
 
-def build_reflector(focus: np.ndarray) -> ReflectorModel:
-    F = REFL_FOCAL_LENGTH
-    R = REFL_DIAMETER / 2.0
-    vertex = focus - np.array([0.0, 0.0, F])
-
-    def surface(X, Y):
-        return vertex + np.array([X, Y, (X ** 2 + Y ** 2) / (4 * F)])
-
-    def normal(X, Y):
-        n = np.array([-X / (2 * F), -Y / (2 * F), 1.0])
-        return n / np.linalg.norm(n)
-
-    # shell: polar grid over the projected aperture, nodal mass ~ curved-surface area
-    rings = 12
-    pts, areas = [], []
-    for k in range(rings):
-        r0, r1 = k * R / rings, (k + 1) * R / rings
-        rc = 0.5 * (r0 + r1)
-        sectors = 6 * (2 * k + 1)
-        for j in range(sectors):
-            th = TWO_PI * (j + 0.5) / sectors
-            X, Y = REFL_OFFSET + rc * math.cos(th), rc * math.sin(th)
-            stretch = math.sqrt(1.0 + (X ** 2 + Y ** 2) / (4 * F ** 2))
-            pts.append(surface(X, Y))
-            areas.append(0.5 * (r1 ** 2 - r0 ** 2) * TWO_PI / sectors * stretch)
-    areas = np.array(areas)
-    shell_area = float(areas.sum())
-    shell = Lumped(np.array(pts), REFL_SHELL_AREAL_MASS * areas)
-    rim_n = 72
-    th = TWO_PI * (np.arange(rim_n) + 0.5) / rim_n
-    rim = Lumped(np.array([surface(REFL_OFFSET + R * math.cos(t), R * math.sin(t)) for t in th]),
-                 np.full(rim_n, REFL_RIM_MASS / rim_n))
-    dish = shell.join(rim)
-    n_dish = dish.count
-
+def reflector_hinges() -> np.ndarray:
     east = BUS_SIZE[0] / 2.0
-    hinges = np.array([[east, s * REFL_HINGE_HALF_SPACING, REFL_HINGE_Z] for s in (-1, 1)])
-    origin = hinges.mean(axis=0)
-    body = dish
-    for hinge in hinges:
-        X, Y = REFL_OFFSET - REFL_ARM_ATTACH_INSET, hinge[1]
-        attach = surface(X, Y) - REFL_ARM_STANDOFF * normal(X, Y)
-        body = body.join(line_masses(hinge, attach, REFL_ARM_MASS, 8))
-    is_dish = np.zeros(body.count, dtype=bool)
-    is_dish[:n_dish] = True
-
-    # support modes: rigid rotations about the principal axes of the inertia about O_A
-    _, _, inertia = body.rigid_properties(origin)
-    values, vectors = np.linalg.eigh(inertia)
-    flap = int(np.argmax(np.abs(vectors[1])))            # the axis along the hinge line (y)
-    others = [i for i in range(3) if i != flap]
-    centre = surface(REFL_OFFSET, 0.0)
-    arm_dir = (centre - origin) / np.linalg.norm(centre - origin)
-    twist = max(others, key=lambda i: abs(vectors[:, i] @ arm_dir))
-    sway = [i for i in others if i != twist][0]
-    axes = []
-    for i in (flap, twist, sway):
-        axis = vectors[:, i] * np.sign(vectors[np.argmax(np.abs(vectors[:, i])), i])
-        axes.append(axis)
-    axes = np.column_stack(axes)
-    axis_inertia = np.array([axes[:, k] @ inertia @ axes[:, k] for k in range(3)])
-    modes = np.zeros((6 * body.count, 4))
-    for k in range(3):
-        modes[:, k] = body.rotation_mode(axes[:, k], origin, 1.0 / math.sqrt(axis_inertia[k]))
-
-    # dish bending: rim flapping along the surface normal about the arm attachments
-    # (w = rho_s^2 / R^2, rho_s the projected distance from the attachment centre line),
-    # M-orthogonalised to the support modes and mass-normalised. Arms do not move.
-    M = body.mass_matrix()
-    shape = np.zeros(6 * body.count)
-    X_s = REFL_OFFSET - REFL_ARM_ATTACH_INSET
-    for i in range(n_dish):
-        X, Y = body.nodes[i, 0] - vertex[0], body.nodes[i, 1] - vertex[1]
-        w = ((X - X_s) ** 2 + Y ** 2) / R ** 2
-        shape[6 * i:6 * i + 3] = w * normal(X, Y)
-    raw_norm = math.sqrt(shape @ M @ shape)
-    for k in range(3):
-        shape -= (modes[:, k] @ M @ shape) * modes[:, k]
-    left = math.sqrt(shape @ M @ shape)
-    modes[:, 3] = shape / left
-    check_mass_normalised(body, modes, 'main reflector')
-    omega = TWO_PI * np.array([F_REFL_FLAP, F_REFL_TWIST, F_REFL_SWAY, F_REFL_BENDING])
-    model = ReflectorModel(body, is_dish, origin, hinges, focus, centre, modes, omega, axes,
-                           axis_inertia, bending_fraction=left / raw_norm,
-                           shell_area=shell_area)
-    model.P, model.H = body.momenta(modes, origin)
-    # the rigid support modes agree with the closed forms
-    # P = m (e x c)/sqrt(I_e), H = I e/sqrt(I_e)
-    m_r, c_r, i_r = body.rigid_properties(origin)
-    for k in range(3):
-        e, root_i = axes[:, k], math.sqrt(axis_inertia[k])
-        assert np.allclose(model.P[:, k], m_r * np.cross(e, c_r) / root_i, atol=1e-9)
-        assert np.allclose(model.H[:, k], i_r @ e / root_i, atol=1e-9)
-    model.K_V = reflector_beam_sensitivity(model)
-    return model
+    return np.array([[east, s * REFL_HINGE_HALF_SPACING, REFL_HINGE_Z] for s in (-1, 1)])
 
 
-def reflector_beam_sensitivity(model: ReflectorModel) -> np.ndarray:
-    """K_V (2, n): beam angles about body x, y per modal coordinate.
+def build_reflector(focus: np.ndarray) -> FEAppendage:
+    """The main reflector as ``structures.reflector`` in the body frame (parent vertex at the
+    prime focus less F along z, both hinges clamped), P and H about the hinge-line midpoint
+    O_A; K_V per FE mode; modes retained by ``REFL_MIN_BEAM_SHARE``."""
+    built = structures.reflector(
+        diameter=REFL_DIAMETER, focal_length=REFL_FOCAL_LENGTH, offset=REFL_OFFSET,
+        vertex=tuple(focus - np.array([0.0, 0.0, REFL_FOCAL_LENGTH])),
+        hinges=tuple(map(tuple, reflector_hinges())), shell_areal_mass=REFL_SHELL_AREAL_MASS,
+        arm_mass=REFL_ARM_MASS)
+    computed = frame.modal_set(built.model, REFL_MODES_COMPUTED, origin=built.origin,
+                               damping=ZETA_REFL, name='main_reflector')
+    K_V = reflector_beam_sensitivity(built, computed, focus)
+    K_V_area = reflector_beam_sensitivity(built, computed, focus, weighting='area')
+    share = beam_shares(computed, K_V)
+    retained = tuple(int(k) for k in np.flatnonzero(share >= REFL_MIN_BEAM_SHARE))
+    return FEAppendage(built, computed, retained, share, K_V=K_V[:, list(retained)],
+                       K_V_computed=K_V, K_V_area=K_V_area)
 
-    Each mode's dish displacement is fitted (mass-weighted least squares over the shell and rim)
-    by a rigid motion u = t + theta x (r - c). With the feed image (through the body-mounted
-    subreflector) fixed, the boresight b = +z moves by
+
+def beam_shares(modes: ModalSet, K_V: np.ndarray) -> np.ndarray:
+    """Per mode, the quasi-static beam response to a body angular acceleration (a mode that
+    follows the body: xi_k = -Omega_AR,k^T omega' / w_k^2), max_ij |K_V,ik Omega_AR,jk| / w_k^2,
+    relative to the largest. Omega_AR about the body origin (C = E; independent of O_A)."""
+    omega_ar = modes.H + modal.skew(modes.origin) @ modes.P            # Eq. 16
+    size = np.abs(K_V).max(axis=0) * np.abs(omega_ar).max(axis=0) / modes.frequencies ** 2
+    return size / size.max()
+
+
+def dish_nodes(built: structures.Structure) -> np.ndarray:
+    """The dish's nodes (hub, ribs, rim), without the arms and hinges."""
+    g = built.groups
+    return np.array(sorted(set(g['hub']) | set(g['ribs']) | set(g['rim'])))
+
+
+def dish_mass_matrix(built: structures.Structure) -> np.ndarray:
+    """The consistent mass matrix (6N, 6N) of the dish alone: its rib and rim elements and the
+    shell masses lumped on its nodes (the arms' elements and the hinge masses left out). The
+    other nodes are passed as clamped only so that the frame validates; their rows are zero."""
+    model = built.model
+    on_dish = set(int(n) for n in dish_nodes(built))
+    elements = tuple(e for e in model.elements if e.i in on_dish and e.j in on_dish)
+    masses = tuple(p for p in model.point_masses if p.node in on_dish)
+    others = tuple(i for i in range(model.node_count) if i not in on_dish)
+    dish = frame.FrameModel(model.nodes, elements, masses, others, 'dish')
+    return frame.assemble(dish)[1]
+
+
+def reflector_beam_sensitivity(built: structures.Structure, modes: ModalSet,
+                               focus: np.ndarray, weighting: str = 'mass') -> np.ndarray:
+    """K_V (2, n): beam angles about body x, y per modal coordinate, from the FE mode shapes.
+
+    Each mode's dish motion (hub, ribs, rim; not the arms) is fitted by a rigid motion
+    t + theta x (r - c) about the dish's centre of mass c:
+
+    - ``weighting='mass'`` (used): weighted by the dish's own FE mass, i.e. the rigid motion
+      with the same linear and angular momentum as the mode's dish motion,
+      s = (R^T M_d R)^-1 R^T M_d phi, M_d the consistent mass matrix of the dish elements and
+      the shell masses (``dish_mass_matrix``), R its rigid-body modes about c (translations and
+      rotations of every dish node);
+    - ``weighting='area'`` (comparison): least squares on the translations of the nodes that
+      carry shell mass, weighted by that mass, which is the curved surface area each node
+      stands for (the aperture the RF sees).
+
+    With the feed image (through the body-mounted subreflector) fixed, the boresight b = +z
+    moves by
         delta_b = theta x z + (BDF / F) * delta_f,   delta_f = t + theta x (F1 - c),
     the first term the dish axis turning, the second the dish focus moving away from the fixed
     feed image (a lateral feed offset d steers the beam by -BDF d / F). For a tilt alpha about
     the vertex this is (1 + BDF) alpha ~ 1.85 alpha, i.e. "2 alpha times a BDF" of ~0.92.
     Beam angles are rotations: beam = z x delta_b -> (beam_x, beam_y) = (-db_y, db_x).
     """
-    body = model.body
-    idx = np.flatnonzero(model.dish)
-    r = body.nodes[idx]
-    w = body.mass[idx]
-    c = (w[:, None] * r).sum(axis=0) / w.sum()
-    A = np.zeros((3 * len(idx), 6))
-    for j, rj in enumerate(r - c):
-        A[3 * j:3 * j + 3, 0:3] = np.eye(3)
-        A[3 * j:3 * j + 3, 3:6] = -skew(rj)
-    weights = np.repeat(np.sqrt(w), 3)
-    K_V = np.zeros((2, model.modes.shape[1]))
-    for k in range(model.modes.shape[1]):
-        u = np.concatenate([model.modes[6 * i:6 * i + 3, k] for i in idx])
-        sol, *_ = np.linalg.lstsq(A * weights[:, None], u * weights, rcond=None)
-        t, theta = sol[:3], sol[3:]
-        delta_f = t + np.cross(theta, model.focus - c)
-        db = np.cross(theta, [0.0, 0.0, 1.0]) + BEAM_DEVIATION_FACTOR / REFL_FOCAL_LENGTH * delta_f
-        K_V[:, k] = [-db[1], db[0]]
-    return K_V
+    nodes = dish_nodes(built)
+    xyz = built.model.nodes[nodes]
+    if weighting == 'mass':
+        dofs = (6 * nodes[:, None] + np.arange(6)).ravel()
+        M_d = dish_mass_matrix(built)[np.ix_(dofs, dofs)]
+        rigid = modal.rigid_mass_properties(M_d, xyz, np.zeros(3))
+        c = rigid.first_moment / rigid.mass
+        R = modal.rigid_body_modes(xyz, c)
+        fit = np.linalg.solve(R.T @ M_d @ R, R.T @ M_d @ modes.shapes[dofs])      # (6, n)
+    elif weighting == 'area':
+        shell = np.zeros(built.model.node_count)
+        for p in built.model.point_masses:
+            shell[p.node] += p.mass
+        carrying = nodes[shell[nodes] > 0.0]
+        w = shell[carrying]
+        r = built.model.nodes[carrying]
+        c = (w[:, None] * r).sum(axis=0) / w.sum()
+        A = np.zeros((3 * len(carrying), 6))
+        for j, rj in enumerate(r - c):
+            A[3 * j:3 * j + 3, 0:3] = np.eye(3)
+            A[3 * j:3 * j + 3, 3:6] = -skew(rj)
+        rows = (6 * carrying[:, None] + np.arange(3)).ravel()
+        weights = np.repeat(np.sqrt(w), 3)
+        fit = np.linalg.lstsq(A * weights[:, None], modes.shapes[rows] * weights[:, None],
+                              rcond=None)[0]
+    else:
+        raise ValueError(f'weighting {weighting!r}, expected mass or area')
+    t, theta = fit[0:3], fit[3:6]
+    delta_f = t + np.cross(theta.T, focus - c).T
+    db = np.cross(theta.T, [0.0, 0.0, 1.0]).T + BEAM_DEVIATION_FACTOR / REFL_FOCAL_LENGTH * delta_f
+    return np.vstack([-db[1], db[0]])
+
+
+def fe_boom_check() -> dict:
+    """Phi_AS and Phi'_AS of the FE boom ``structures.boom`` (defaults: CFRP tube 2 m, r 40 mm,
+    t 1.5 mm, clamped, the subreflector and APM at the tip) for the first bending pair, to
+    compare with Table 3 (0.060 m, -0.157 rad per unit modal coordinate)."""
+    built = structures.boom()
+    modes = frame.modal_set(built.model, 2, origin=built.origin, name='boom')
+    tip = built.groups['tip'][0]
+    translation = modes.shapes[6 * tip:6 * tip + 3]
+    rotation = modes.shapes[6 * tip + 3:6 * tip + 6]
+    return {'frequencies_hz': modes.frequencies / TWO_PI,
+            'Phi': np.linalg.norm(translation, axis=0),
+            'Phi_slope': np.linalg.norm(rotation, axis=0),
+            'parameters': built.parameters}
 
 
 # =============================================================================================
@@ -644,7 +623,7 @@ def build_subreflector(half_angle: float) -> Subreflector:
 
 def pulse_response(M: np.ndarray, K: np.ndarray, D: np.ndarray, outputs: np.ndarray,
                    torque: np.ndarray, pulse: float = 0.4, duration: float = 30.0,
-                   dt: float = 0.005) -> np.ndarray:
+                   dt: float = 0.002) -> np.ndarray:
     """Peak |outputs @ q| of M q'' + D q' + K q = [T; 0] for a torque pulse (exact ZOH)."""
     n = M.shape[0]
     Minv = np.linalg.inv(M)
@@ -779,16 +758,31 @@ def nums(values, fmt: str = '.1f') -> str:
 
 
 def mat(a: np.ndarray) -> np.ndarray:
-    """Round tiny round-off to zero for readability."""
+    """Round round-off to zero for readability: entries below 1e-8 of the largest (the FE
+    eigen-solutions carry ~1e-9 of it where a mode has no component by symmetry)."""
     a = np.array(a, dtype=float)
     scale = max(np.max(np.abs(a)), 1e-300)
-    a[np.abs(a) < 1e-12 * scale] = 0.0
+    a[np.abs(a) < 1e-8 * scale] = 0.0
     return a
 
 
 # =============================================================================================
 # Main
 # =============================================================================================
+
+
+def rigid_in_body(modes: ModalSet, origin_B: np.ndarray,
+                  dcm_BA: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """An appendage's rigid mass properties from its FE mass matrix (``modes.mass``,
+    ``center_of_mass``, ``inertia`` about ``modes.origin``, appendage frame) placed with its
+    origin at ``origin_B`` and turned by ``dcm_BA``: mass [kg], centre of mass [m] and inertia
+    about the body origin [kg m^2], body frame (parallel-axis theorem)."""
+    m = float(modes.mass)
+    d = modes.center_of_mass - modes.origin
+    inertia_cm = modes.inertia - m * (d @ d * np.eye(3) - np.outer(d, d))
+    com = origin_B + dcm_BA @ d
+    inertia = dcm_BA @ inertia_cm @ dcm_BA.T + m * (com @ com * np.eye(3) - np.outer(com, com))
+    return m, com, inertia
 
 
 def derive() -> dict:
@@ -810,11 +804,8 @@ def derive() -> dict:
     # ---- whole-spacecraft mass properties about the body origin -------------------------
     parts = []   # (name, mass, com_B, inertia about origin)
     for name, origin, dcm in paddles:
-        nodes_B = origin + paddle.body.nodes @ dcm.T
-        inertia_B = np.einsum('ij,njk,lk->nil', dcm, paddle.body.inertia, dcm)
-        parts.append((name, *Lumped(nodes_B, paddle.body.mass, inertia_B)
-                      .rigid_properties(np.zeros(3))))
-    parts.append(('main_reflector', *refl.body.rigid_properties(np.zeros(3))))
+        parts.append((name, *rigid_in_body(paddle.computed, origin, dcm)))
+    parts.append(('main_reflector', *rigid_in_body(refl.computed, refl.origin, np.eye(3))))
     parts.append(('tower_and_boom', *boom.body.rigid_properties(np.zeros(3))))
     tip = boom.tip
     sub_inertia_O = sub.inertia + sub.mass * (tip @ tip * np.eye(3) - np.outer(tip, tip))
@@ -827,7 +818,8 @@ def derive() -> dict:
     com = sum(p[1] * p[2] for p in parts) / M_TOTAL
 
     return dict(paddle=paddle, paddles=paddles, boom=boom, sub=sub, refl=refl, geom=geom,
-                parts=parts, J=J, com=com, m_bus=m_bus, bus_inertia=bus_inertia)
+                parts=parts, J=J, com=com, m_bus=m_bus, bus_inertia=bus_inertia,
+                focus=focus, fe_boom=fe_boom_check())
 
 
 def check(d: dict) -> dict:
@@ -880,7 +872,7 @@ def check(d: dict) -> dict:
     # effective masses per mode, and the Bessel bound sum_k P_k P_k^T <= m E (every direction)
     effective, bound = {}, {}
     for name, P, mass in (('paddle', paddle.P, paddle.mass),
-                          ('main_reflector', refl.P, float(refl.body.mass.sum())),
+                          ('main_reflector', refl.P, refl.mass),
                           ('tower_and_boom', boom.P, float(boom.body.mass.sum()))):
         effective[name] = (P ** 2).sum(axis=0)
         bound[name] = (float(np.linalg.eigvalsh(P @ P.T)[-1]), mass)
@@ -888,11 +880,78 @@ def check(d: dict) -> dict:
                 pulse=pulse, K_E=K_E)
 
 
+def section_masses(model) -> dict[str, float]:
+    """Mass [kg] of the frame's beam elements by section name (rho A L)."""
+    out: dict[str, float] = {}
+    for el in model.elements:
+        length = float(np.linalg.norm(model.nodes[el.j] - model.nodes[el.i]))
+        out[el.section.name] = out.get(el.section.name, 0.0) \
+            + el.material.rho * el.section.area * length
+    return out
+
+
+def tube(model, name: str) -> str:
+    """'r 40 mm, t 0.8 mm' of the pipe section ``name`` in ``model``."""
+    for el in model.elements:
+        if el.section.name == name and el.section.shape == 'pipe':
+            r, t = el.section.dims
+            return f'r {r * 1e3:g} mm, t {t * 1e3:g} mm'
+    raise KeyError(name)
+
+
+PADDLE_FAMILIES = ('out-of-plane bending', 'torsion', 'in-plane bending')
+
+
+def paddle_mode_labels(paddle: FEAppendage) -> list[str]:
+    """'first out-of-plane bending', ... for the retained modes: the family of a mode is that
+    of its largest share (P_z or H_y: out-of-plane; H_x: torsion; P_y or H_z: in-plane)."""
+    m = paddle.computed
+    mass_share = m.P ** 2 / m.mass
+    inertia_share = m.H ** 2 / np.diag(m.inertia)[:, None]
+    out_of_plane = np.maximum(mass_share[2], inertia_share[1])
+    in_plane = np.maximum(mass_share[1], inertia_share[2])
+    family = np.argmax(np.vstack([out_of_plane, inertia_share[0], in_plane]), axis=0)
+    ordinal = ('first', 'second', 'third', 'fourth', 'fifth')
+    labels, seen = [], [0, 0, 0]
+    for k in range(m.mode_count):
+        f = int(family[k])
+        if k in paddle.retained:
+            labels.append(f'{ordinal[min(seen[f], 4)]} {PADDLE_FAMILIES[f]}')
+        seen[f] += 1
+    return labels
+
+
+def arm_energy_share(refl: FEAppendage) -> np.ndarray:
+    """Per retained mode, the share of its strain energy in the two deployment arms."""
+    model = refl.structure.model
+    arm = tuple(e for e in model.elements if e.section.name == 'arm_tube')
+    on_arm = {n for e in arm for n in (e.i, e.j)}
+    arms = frame.FrameModel(model.nodes, arm, (),
+                            tuple(i for i in range(model.node_count) if i not in on_arm), 'arms')
+    K_arms = frame.assemble(arms)[0]
+    K = frame.assemble(model)[0]
+    phi = refl.modes.shapes
+    return np.einsum('ik,ij,jk->k', phi, K_arms, phi) / np.einsum('ik,ij,jk->k', phi, K, phi)
+
+
+def dish_motion(refl: FEAppendage, k: int) -> str:
+    """A few words on the retained mode k's dish motion: its best-fit rotation axis and
+    translation (the fit of ``reflector_beam_sensitivity``)."""
+    m = refl.modes
+    P = m.P[:, k]
+    direction = 'xyz'[int(np.argmax(np.abs(P)))]
+    omega_ar = m.H[:, k] + modal.skew(m.origin) @ P
+    about = 'xyz'[int(np.argmax(np.abs(omega_ar)))]
+    return (f'{m.frequencies[k] / TWO_PI:.3g} Hz (effective mass {P @ P:.1f} kg, mostly along '
+            f'{direction}; largest coupling Omega_AR about body {about})')
+
+
 def write_yaml(d: dict, c: dict, path: Path) -> int:
     paddle, refl, boom, sub, geom = d['paddle'], d['refl'], d['boom'], d['sub'], d['geom']
     pulse_refl = {a: math.degrees(float(v['reflector'].max())) for a, v in c['pulse'].items()}
     parts = {p[0]: p for p in d['parts']}
     hz = lambda w: ', '.join(f'{x / TWO_PI:.3g}' for x in w)
+    fe_boom = d['fe_boom']
     w = Writer()
     for line in textwrap.wrap(
             'Representative ETS-VI plant, generated by tools/derive_ets6_plant.py: do not edit by '
@@ -900,20 +959,25 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
             'gives no flight values (MODEL.md section 4): every number below is derived from '
             'public figures (2 t in orbit, bus about 3 x 2 x 2.8 m, 30 m paddle span, 3.5 m '
             'reflector on two points, zero-momentum 3-axis control), the paper\'s Table 3 and '
-            'stated reasoning. Body frame: origin at the bus geometric centre; x east (roll), '
-            'y south (pitch), z toward the earth (yaw, antenna boresight). Modal coordinates '
-            'are mass-normalised.', width=92, break_on_hyphens=False):
+            'stated reasoning; the solar paddles\' and the main reflector\'s modes, modal '
+            'momenta and mass properties come from the apcs_structures frame FE models '
+            '(structures.paddle, structures.reflector; docs/FE.md). Body frame: origin at the '
+            'bus geometric centre; x east (roll), y south (pitch), z toward the earth (yaw, '
+            'antenna boresight). Modal coordinates are mass-normalised.', width=92,
+            break_on_hyphens=False):
         w.raw('# ' + line)
     w.raw('apcs_plant: 1')
     w.raw('name: ets6')
+    labels = paddle_mode_labels(paddle)
     w.text(0, 'description',
            'Representative ETS-VI (Engineering Test Satellite VI): three-axis stabilised body '
            'with zero-momentum reaction wheels; a 3.5 m offset main reflector deployed on the '
-           'east face and connected at two hinges (three support modes and one dish bending '
-           'mode); north and south solar paddles of 30 m span (out-of-plane, torsion and '
-           'in-plane modes); the antenna tower and subreflector boom with the paper\'s '
-           'Table 3 critical mode in each lateral direction, carrying a 0.7 m subreflector on '
-           'a two-axis APM (apm_az, apm_el). '
+           f'east face and connected at two hinges ({refl.modes.mode_count} interface-fixed '
+           'modes of the apcs_structures FE reflector: the dish swinging and twisting on its '
+           'two deployment arms, then dish bending); north and south solar paddles of 30 m '
+           f'span ({paddle.modes.mode_count} FE modes: {", ".join(labels)}); the antenna tower '
+           'and subreflector boom with the paper\'s Table 3 critical mode in each lateral '
+           'direction, carrying a 0.7 m subreflector on a two-axis APM (apm_az, apm_el). '
            'Derived by tools/derive_ets6_plant.py; representative, not flight data.')
 
     # ---- body ---------------------------------------------------------------------------
@@ -921,24 +985,28 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
     w.key(2, 'dofs', '[rx, ry, rz, tx, ty, tz]')
     w.q(2, 'mass', M_TOTAL, 'kg',
         'public figure: ETS-VI about 2 t in geostationary orbit. Budget used here: bus '
-        f'{d["m_bus"]:.1f} kg (uniform box), two paddles {parts["paddle_north"][1]:.1f} kg '
-        f'each, main reflector {parts["main_reflector"][1]:.1f} kg, antenna tower + boom '
+        f'{d["m_bus"]:.1f} kg (uniform box), two paddles {parts["paddle_north"][1]:.2f} kg '
+        f'each and the main reflector {parts["main_reflector"][1]:.2f} kg (apcs_structures '
+        'FE models, masses from their FE mass matrices), antenna tower + boom '
         f'{parts["tower_and_boom"][1]:.1f} kg, subreflector with APM rotor {sub.mass:.2f} kg.')
     w.q(2, 'center_of_mass', mat(d['com']), 'm',
         'whole spacecraft, from the bus geometric centre: sum of m_k c_k / m over the bus '
-        '(centred on the origin) and the lumped paddle, reflector, tower + boom and subreflector '
-        'models (reflector on the east side, tower on the earth face).')
+        '(centred on the origin), the FE paddle and reflector models (centres of mass from '
+        'their FE mass matrices) and the lumped tower + boom and subreflector models '
+        '(reflector on the east side, tower on the earth face).')
     w.q(2, 'inertia', mat(d['J']), 'kg m^2',
         f'whole spacecraft about the bus geometric centre, appendages undeformed, subreflector at '
         f'zero drive angle. Bus: uniform box {BUS_SIZE[0]} x {BUS_SIZE[1]} x {BUS_SIZE[2]} m of '
         f'{d["m_bus"]:.1f} kg, m (b^2 + c^2)/12 = diag({d["bus_inertia"][0, 0]:.0f}, '
-        f'{d["bus_inertia"][1, 1]:.0f}, {d["bus_inertia"][2, 2]:.0f}). Plus, by parallel-axis '
-        f'sums over their lumped models (sum m_i (|r_i|^2 E - r_i r_i^T) + I_i): each paddle '
-        f'(diag {np.diag(parts["paddle_north"][3]).round(0).tolist()}), the main reflector '
-        f'(diag {np.diag(parts["main_reflector"][3]).round(0).tolist()}), the tower + boom '
-        f'(diag {np.diag(parts["tower_and_boom"][3]).round(1).tolist()}) and the subreflector '
-        f'(diag {np.diag(parts["subreflector"][3]).round(1).tolist()}). The paddles dominate '
-        'roll and yaw; the reflector on the east side gives the x-z product of inertia.')
+        f'{d["bus_inertia"][1, 1]:.0f}, {d["bus_inertia"][2, 2]:.0f}). Plus, by the parallel-axis '
+        'theorem, each appendage\'s rigid inertia: each paddle from the apcs_structures FE '
+        'model\'s consistent mass matrix (R^T M R about the root, turned into the body frame '
+        f'and moved to the origin: diag {np.diag(parts["paddle_north"][3]).round(0).tolist()}), '
+        'the main reflector from its FE mass matrix (diag '
+        f'{np.diag(parts["main_reflector"][3]).round(0).tolist()}), the tower + boom lumped '
+        f'model (diag {np.diag(parts["tower_and_boom"][3]).round(1).tolist()}) and the '
+        f'subreflector (diag {np.diag(parts["subreflector"][3]).round(1).tolist()}). The paddles '
+        'dominate roll and yaw; the reflector on the east side gives the x-z product of inertia.')
     w.key(2, 'wheels')
     w.q(4, 'momentum', WHEEL_MOMENTUM, 'N m s',
         'public figure: zero-momentum three-axis attitude control (reaction wheels near zero '
@@ -946,18 +1014,38 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
 
     # ---- appendages ---------------------------------------------------------------------
     w.key(0, 'appendages')
-    eff = (paddle.P ** 2).sum(axis=0)
-    panels = paddle.length - PADDLE_YOKE_LENGTH
-    panel_mass = PADDLE_PANEL_AREAL_MASS * panels * PADDLE_WIDTH
-    stiff = paddle.stiffness
-    dx = paddle.length / (paddle.body.count - 1)
+    pm = paddle.modes
+    pp = paddle.structure.parameters
+    eff = (pm.P ** 2).sum(axis=0)
+    panel_mass = pp['panel_mass']
+    model = paddle.structure.model
+    dropped = [k for k in range(paddle.computed.mode_count) if k not in paddle.retained]
+    worst = max(dropped, key=lambda k: paddle.share[k])
+    below = [k for k in dropped if paddle.computed.frequencies[k] < TWO_PI * PADDLE_BAND_HZ]
+    src_fe = (f'apcs_structures FE model of one wing (structures.paddle, docs/FE.md): '
+              f'{model.node_count} nodes, {len(model.elements)} Euler-Bernoulli beam elements '
+              f'with consistent mass (CFRP E {structures.CFRP.E / 1e9:g} GPa, G '
+              f'{structures.CFRP.G / 1e9:g} GPa, {structures.CFRP.rho:g} kg/m^3); '
+              f'{PADDLE_YOKE_LENGTH} m yoke of CFRP tubes ({tube(model, "yoke_tube")}: two '
+              f'legs from root fittings {PADDLE_ROOT_WIDTH} m apart to the hinges '
+              f'{PADDLE_YOKE_WIDTH} m apart, X bracing, crossbar; the rest of its '
+              f'{PADDLE_YOKE_MASS} kg at the hinges); {PADDLE_PANELS} panels of '
+              f'{pp["panel_length"]:g} x {PADDLE_WIDTH} m at {PADDLE_PANEL_AREAL_MASS} kg/m^2 '
+              'as an equivalent spine (panels and hinge lines smeared) with a cross-member '
+              f'({tube(model, "paddle_cross_member")}) at each of {PADDLE_STATIONS_PER_PANEL} '
+              'stations per panel carrying the panel mass to the edges (the plate\'s inertia '
+              'about the span); both root fittings clamped at the drive flange (the interface). '
+              f'Spine stiffnesses tuned to the three frequencies: EI_out = {pp["EI_out"]:.4g}, '
+              f'GJ = {pp["GJ"]:.4g}, EI_in = {pp["EI_in"]:.4g} N m^2. Modes mass-normalised '
+              '(Phi^T M Phi = I); sign: the largest entry of each shape positive.')
     for name, origin, dcm in d['paddles']:
         side = 'north (-y)' if name == 'paddle_north' else 'south (+y)'
         w.raw(f'  - name: {name}')
         w.key(4, 'kind', 'paddle')
         w.q(4, 'origin', origin, 'm',
             f'paddle root at the drive (SADM) on the centre of the {side} face of the '
-            f'{BUS_SIZE[1]} m deep bus; (30 m span - {BUS_SIZE[1]} m)/2 = {paddle.length} m wing.')
+            f'{BUS_SIZE[1]} m deep bus; (30 m span - {BUS_SIZE[1]} m)/2 = {paddle_length()} m '
+            'wing.')
         w.q(4, 'dcm_BA', dcm, '1',
             'paddle frame to body frame, columns = paddle axes in the body frame: x_a along the '
             'span outward, y_a across the panels (in-plane), z_a normal to the cells. Drawn at '
@@ -965,43 +1053,69 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
             'about its span once per day, which turns the x and z components of C P and C H into '
             'each other.')
         w.q(4, 'mass', paddle.mass, 'kg',
-            f'{PADDLE_PANELS} rigid panels of {panels / PADDLE_PANELS:g} x {PADDLE_WIDTH} m at '
+            f'from the FE mass matrix of the wing (apcs_structures structures.paddle): '
+            f'{PADDLE_PANELS} rigid panels of {pp["panel_length"]:g} x {PADDLE_WIDTH} m at '
             f'{PADDLE_PANEL_AREAL_MASS} kg/m^2 (CFRP honeycomb, Si cells, harness, hinges) = '
-            f'{panel_mass:.1f} kg, plus a {PADDLE_YOKE_LENGTH} m yoke of {PADDLE_YOKE_MASS} kg. '
-            f'{2 * panels * PADDLE_WIDTH:.1f} m^2 of array in all, about 5 kW at the beginning '
-            'of life.')
-        w.q(4, 'frequencies', paddle.omega, 'rad/s',
-            f'{hz(paddle.omega)} Hz: first out-of-plane bending, first torsion, first in-plane '
-            'bending of the cantilevered wing; typical of large rigid-panel wings of the era '
-            '(out-of-plane 0.1-0.2 Hz, torsion 0.3-0.5 Hz, in-plane 0.5-1 Hz): out-of-plane at '
-            'the low end for a 14 m four-panel wing whose flexibility is in its hinges and yoke, '
-            'torsion and in-plane mid-range. '
-            f'Equivalent uniform stiffnesses that give them: EI_out = {stiff["EI_out"]:.4g}, '
-            f'GJ = {stiff["GJ"]:.4g}, EI_in = {stiff["EI_in"]:.4g} N m^2.')
-        w.q(4, 'damping', [ZETA_PADDLE] * 3, '1',
+            f'{panel_mass:.2f} kg, plus a {PADDLE_YOKE_LENGTH} m yoke of {PADDLE_YOKE_MASS} kg. '
+            f'{2 * PADDLE_PANELS * pp["panel_length"] * PADDLE_WIDTH:.1f} m^2 of array in all, '
+            'about 5 kW at the beginning of life.')
+        w.q(4, 'frequencies', pm.frequencies, 'rad/s',
+            f'{hz(pm.frequencies)} Hz: {", ".join(labels)} of the cantilevered wing, the '
+            'retained interface-fixed modes of the FE model (below). The spine is tuned so '
+            f'that the first out-of-plane, torsion and in-plane modes are at '
+            f'{F_PADDLE_OUT_OF_PLANE}, {F_PADDLE_TORSION}, {F_PADDLE_IN_PLANE} Hz, typical of '
+            'large rigid-panel wings of the era (out-of-plane 0.1-0.2 Hz, torsion 0.3-0.5 Hz, '
+            'in-plane 0.5-1 Hz): out-of-plane at the low end for a 14 m four-panel wing whose '
+            'flexibility is in its hinges and yoke; the others follow from the FE model. '
+            f'Retained of the {paddle.computed.mode_count} lowest computed (to '
+            f'{paddle.computed.frequencies[-1] / TWO_PI:.2f} Hz): every mode below '
+            f'{PADDLE_BAND_HZ:g} Hz (the paddles reach the beam only through the body, and the '
+            'ACS and ADCS loops act below 1 Hz: crossovers 0.012 and 0.3 Hz, the boom resonance '
+            f'at 1-1.2 Hz) that carries >= {100 * PADDLE_MIN_SHARE:g} % of the wing\'s mass '
+            '(P_j^2/m) or of its inertia about the root (H_j^2/I_jj) in some direction j; '
+            'shares '
+            + ', '.join(f'{100 * paddle.share[k]:.0f} %' for k in paddle.retained)
+            + (f'; dropped below {PADDLE_BAND_HZ:g} Hz: '
+               + ', '.join(f'{paddle.computed.frequencies[k] / TWO_PI:.3g} Hz '
+                           f'({100 * paddle.share[k]:.1f} %)' for k in below) if below else '')
+            + f'. The largest dropped mode, at {paddle.computed.frequencies[worst] / TWO_PI:.3g}'
+            f' Hz, carries {100 * paddle.share[worst]:.0f} %; the mass of the dropped modes stays '
+            'in the rigid body (body.inertia).')
+        w.q(4, 'damping', [ZETA_PADDLE] * pm.mode_count, '1',
             'structural damping of a hinged CFRP wing, 0.5 % (low, as measured on deployed '
             'arrays; no added damping).')
-        src_ph = (f'uniform-stiffness cantilever wing, {paddle.length} m, {paddle.mass:.1f} kg '
-                  f'(2 m yoke of {PADDLE_YOKE_MASS} kg, 12 m of panels), lumped into '
-                  f'{paddle.body.count - 1} elements of {dx:.3g} m '
-                  '(nodal masses, each strip\'s rotary inertia m (dx^2 + w^2)/12); bending modes '
-                  'from Hermite Euler-Bernoulli elements, torsion from a torsion rod with the '
-                  'panels\' polar inertia m w^2/12 per node; root clamped, modes mass-normalised '
-                  '(Phi^T M Phi = I). Columns: out-of-plane, torsion, in-plane.')
-        w.q(4, 'P', mat(paddle.P), 'kg^0.5',
-            src_ph + ' P = sum m_i phi_i about the root, paddle frame. Effective masses P^2 = '
-            f'{nums(eff)} kg; per direction (x_a, y_a, z_a) the sum over modes, diag(sum P P^T) = '
-            f'{nums(np.diag(paddle.P @ paddle.P.T))} kg, stays below the wing\'s '
-            f'{paddle.mass:.1f} kg (a uniform cantilever\'s first mode takes 61 %; '
-            'the root strip and the higher modes take the rest).')
-        w.q(4, 'H', mat(paddle.H), 'kg^0.5 m',
-            src_ph + ' H = sum (r_i x m_i phi_i + I_i sigma_i) about the root, paddle frame. '
-            f'Effective inertias H^2 about the root: '
-            f'{nums((paddle.H ** 2).sum(axis=0), ".0f")} kg m^2.')
+        w.q(4, 'P', mat(pm.P), 'kg^0.5',
+            src_fe + ' P = translation rows of R^T M Phi (R the rigid-body modes about the '
+            'root, M the consistent mass matrix) = sum m_i phi_i, paddle frame. Effective '
+            f'masses P^2 = {nums(eff)} kg; per direction (x_a, y_a, z_a) the sum over the '
+            f'retained modes, diag(sum P P^T) = {nums(np.diag(pm.P @ pm.P.T))} kg, stays below '
+            f'the wing\'s {paddle.mass:.1f} kg (the higher modes and the clamped root take the '
+            'rest).')
+        w.q(4, 'H', mat(pm.H), 'kg^0.5 m',
+            src_fe + ' H = rotation rows of R^T M Phi about the root (sum r_i x m_i phi_i + '
+            'I_i sigma_i), paddle frame. Effective inertias H^2 about the root: '
+            f'{nums((pm.H ** 2).sum(axis=0), ".0f")} kg m^2 (the wing\'s inertia about the root '
+            f'diag {nums(np.diag(paddle.computed.inertia), ".0f")} kg m^2).')
 
     # main reflector
     r = refl
-    eff_r = (r.P ** 2).sum(axis=0)
+    rm = r.modes
+    rp = r.structure.parameters
+    rmodel = r.structure.model
+    eff_r = (rm.P ** 2).sum(axis=0)
+    masses = section_masses(rmodel)
+    hinge_masses = sum(p.mass for p in rmodel.point_masses
+                       if p.node in r.structure.groups['hinges'])
+    dish_mass = r.mass - 2 * REFL_ARM_MASS
+    dropped_r = [k for k in range(r.computed.mode_count) if k not in r.retained]
+    next_r = max(dropped_r, key=lambda k: r.share[k])
+    heavy = max(dropped_r, key=lambda k: float(r.computed.P[:, k] @ r.computed.P[:, k]))
+    heavy_mass = float(r.computed.P[:, heavy] @ r.computed.P[:, heavy])
+    omega_ar_all = r.computed.H + modal.skew(r.origin) @ r.computed.P
+    heavy_j = float(np.max(omega_ar_all[:, dropped_r] ** 2 / np.diag(d['J'])[:, None]))
+    arm_share = arm_energy_share(r)
+    kv_area = r.K_V_area[:, list(r.retained)]
+    kv_diff = float(np.max(np.abs(kv_area - r.K_V)) / np.abs(r.K_V).max())
     w.raw('  - name: main_reflector')
     w.key(4, 'kind', 'reflector')
     w.q(4, 'origin', mat(r.origin), 'm',
@@ -1009,52 +1123,78 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
         f'{BUS_SIZE[0] / 2}) at y = +-{REFL_HINGE_HALF_SPACING}, z = {REFL_HINGE_Z} m (paper '
         'Fig. 3: two-point connection). Appendage frame parallel to the body frame (dcm_BA '
         'omitted = identity).')
-    w.q(4, 'mass', float(r.body.mass.sum()), 'kg',
-        f'offset CFRP dish of {REFL_DIAMETER} m projected diameter ({r.shell_area:.2f} m^2 of '
-        f'curved surface at {REFL_SHELL_AREAL_MASS} kg/m^2, skins on honeycomb with radial back '
-        f'ribs = {REFL_SHELL_AREAL_MASS * r.shell_area:.1f} kg), rim ring {REFL_RIM_MASS} kg, two '
-        f'deployment arms with hinge halves {REFL_ARM_MASS} kg each.')
-    w.q(4, 'frequencies', r.omega, 'rad/s',
-        f'{hz(r.omega)} Hz: dish on its two-point support rotating about the hinge line (flap), '
-        'about the arm direction (twist), about the third principal axis (sway), then the first '
-        'dish bending mode. Deployed antennas are specified above ~1-2 Hz (a decade clear of the '
-        'ACS bandwidth and the paddle modes); the paper\'s Fig. 11 sweeps this rigidity and '
-        'finds the beam deviation far below 0.001 deg over its range, so a mid-range nominal is '
-        'used: with these values the paper\'s 1 N m, 0.4 s body torque moves the beam through the '
-        'reflector modes (K_V xi) by at most '
-        f'{pulse_refl["x"]:.1e}, {pulse_refl["y"]:.1e}, {pulse_refl["z"]:.1e} deg for a torque '
-        'about x, y, z (linear model, computed by the script). The support modes follow the '
-        'two-point geometry (hinge line softest); a ribbed sandwich dish bends well above them.')
-    w.q(4, 'damping', [ZETA_REFL] * 4, '1',
+    w.q(4, 'mass', r.mass, 'kg',
+        'from the FE mass matrix of the reflector (apcs_structures structures.reflector): '
+        f'offset CFRP dish of {REFL_DIAMETER} m projected diameter, {dish_mass:.2f} kg (shell '
+        f'{rp["shell_area"]:.2f} m^2 of curved surface at {REFL_SHELL_AREAL_MASS} kg/m^2 = '
+        f'{rp["shell_mass"]:.2f} kg, {rp["ribs"]} radial rib tubes {masses["rib_tube"]:.2f} kg, '
+        f'rim tube {masses["rim_tube"]:.2f} kg), two deployment arms with hinge halves and '
+        f'latches {REFL_ARM_MASS} kg each (both tubes {masses["arm_tube"]:.2f} kg, the rest, '
+        f'{hinge_masses:.2f} kg, at the two hinge nodes).')
+    src_r = (f'apcs_structures FE model (structures.reflector, docs/FE.md), two-point '
+             f'connected, interface-fixed: {rmodel.node_count} nodes, {len(rmodel.elements)} '
+             'Euler-Bernoulli beam elements with consistent mass (CFRP E '
+             f'{structures.CFRP.E / 1e9:g} GPa, G {structures.CFRP.G / 1e9:g} GPa, '
+             f'{structures.CFRP.rho:g} kg/m^3): offset paraboloid (F = {REFL_FOCAL_LENGTH} m, '
+             f'aperture centre {REFL_OFFSET} m off the parent axis, vertex '
+             f'{np.round(rp["vertex"], 4).tolist()} m, i.e. F1 at the prime focus) with a hub '
+             f'at the aperture centre, {rp["ribs"]} radial rib tubes ({tube(rmodel, "rib_tube")};'
+             f' {rp["rib_elements"]} elements each), a rim tube ({tube(rmodel, "rim_tube")}), '
+             'the shell mass lumped on the dish nodes (nearest node, by curved area), two arm '
+             f'tubes ({tube(rmodel, "arm_tube")}) from the hinges to station '
+             f'{rp["arm_station"]} of the ribs nearest them; both hinge nodes clamped. '
+             'Validated against CalculiX 2.20 (tests/test_calculix.py: frequencies within '
+             '0.62 %, P 0.83 %, H 0.69 %). Modes mass-normalised; sign: the largest entry of '
+             'each shape positive.')
+    w.q(4, 'frequencies', rm.frequencies, 'rad/s',
+        f'{hz(rm.frequencies)} Hz: the retained interface-fixed modes of the FE reflector: '
+        + '; '.join(dish_motion(r, k) for k in range(rm.mode_count)) + '. Share of the strain '
+        'energy in the two deployment arms (the rest in the dish\'s ribs and rim): '
+        + ', '.join(f'{100 * x:.0f} %' for x in arm_share) + ', i.e. '
+        + ', '.join('the dish moving on its arms' if x > 0.5 else 'dish bending'
+                    for x in arm_share) + '. Retained of the '
+        f'{r.computed.mode_count} lowest computed (to {r.computed.frequencies[-1] / TWO_PI:.0f} '
+        'Hz): the modes whose quasi-static beam response to a body angular acceleration, '
+        'max_ij |K_V,ik Omega_AR,jk| / w_k^2, is at least '
+        f'{100 * REFL_MIN_BEAM_SHARE:g} % of the largest mode\'s (shares '
+        + ', '.join(f'{100 * r.share[k]:.2g} %'.replace('1e+02', '100') for k in r.retained)
+        + f'; the next, at {r.computed.frequencies[next_r] / TWO_PI:.3g} Hz, '
+        f'{100 * r.share[next_r]:.2g} %). The dropped mode of largest effective mass, '
+        f'{heavy_mass:.1f} kg at {r.computed.frequencies[heavy] / TWO_PI:.3g} Hz, hardly moves '
+        f'the beam (|K_V| {np.abs(r.K_V_computed[:, heavy]).max():.1e}); no dropped mode '
+        f'couples to the body more than {100 * heavy_j:.1f} % of J about an axis (Omega_AR^2 / '
+        'J_ii); their mass stays in the rigid body (body.inertia). The FE model\'s own '
+        'frequencies, not tuned: all above the ADCS crossover (0.3 Hz) and the boom '
+        'resonance (1-1.2 Hz) by far; the paper\'s Fig. 11 sweeps this rigidity. With these '
+        'modes the paper\'s 1 N m, 0.4 s body torque moves the beam through the reflector '
+        f'modes (K_V xi) by at most {pulse_refl["x"]:.1e}, {pulse_refl["y"]:.1e}, '
+        f'{pulse_refl["z"]:.1e} deg for a torque about x, y, z (linear model, body free, no '
+        'ADCS; computed by the script), far below the 0.001 deg budget.')
+    w.q(4, 'damping', [ZETA_REFL] * rm.mode_count, '1',
         'CFRP dish on latched hinges: 0.5 % (lightly damped; the paper does not give zeta_A).')
-    src_r = (f'lumped model: offset paraboloid (F = {REFL_FOCAL_LENGTH} m, aperture centre '
-             f'{REFL_OFFSET} m off the parent axis) on a polar grid of '
-             f'{int(r.dish.sum()) - 72} shell nodes (mass ~ curved area) + 72 rim nodes + 2 arms '
-             'of 8 nodes. Modes 0-2: rigid rotation by alpha = 1/sqrt(I_axis) about the '
-             'principal axes of the reflector\'s inertia about the hinge midpoint (axes '
-             f'{(np.round(r.axes.T, 3) + 0.0).tolist()}, I_axis {nums(r.axis_inertia)} '
-             'kg m^2), i.e. the dish moving on the flexibility of its two hinges; mode 3: rim '
-             'flapping along the surface normal, w = rho^2/R^2 about the arm attachments, '
-             'M-orthogonalised to modes 0-2 '
-             f'({100 * r.bending_fraction:.0f} % of the shape remains) and mass-normalised; '
-             'arms fixed in mode 3.')
-    w.q(4, 'P', mat(r.P), 'kg^0.5',
-        src_r + ' P = sum m_i phi_i = m (e x (c - O_A))/sqrt(I_axis) for the rigid modes. '
-        f'Effective masses {", ".join(f"{x:.1f}" for x in eff_r)} kg; largest eigenvalue of '
-        f'sum P P^T {np.linalg.eigvalsh(r.P @ r.P.T)[-1]:.1f} kg < {r.body.mass.sum():.1f} kg.')
-    w.q(4, 'H', mat(r.H), 'kg^0.5 m',
-        src_r + ' H = sum r_i x m_i phi_i about the hinge midpoint = I_OA e/sqrt(I_axis) for '
-        'the rigid modes.')
+    w.q(4, 'P', mat(rm.P), 'kg^0.5',
+        src_r + ' P = translation rows of R^T M Phi about the hinge midpoint O_A = sum m_i '
+        f'phi_i, body axes. Effective masses {", ".join(f"{x:.1f}" for x in eff_r)} kg; '
+        f'largest eigenvalue of sum P P^T {np.linalg.eigvalsh(rm.P @ rm.P.T)[-1]:.1f} kg < '
+        f'{r.mass:.1f} kg.')
+    w.q(4, 'H', mat(rm.H), 'kg^0.5 m',
+        src_r + ' H = rotation rows of R^T M Phi about the hinge midpoint O_A (sum r_i x m_i '
+        'phi_i + I_i sigma_i), body axes; Omega_AR = H + (O_A x) P does not depend on O_A '
+        '(Eq. 17; tests/test_ets6_plant.py).')
     w.q(4, 'beam_sensitivity', mat(r.K_V), 'rad kg^-0.5 m^-1',
-        'K_V, beam angles (rotations about body x, y; boresight +z) per modal coordinate. Each '
-        'mode\'s dish displacement is fitted by a rigid motion (translation t, rotation theta, '
-        'mass-weighted least squares); with the feed image fixed to the body, the boresight '
-        'moves by theta x z + (BDF/F) delta_f, delta_f the displacement of the dish focus: the '
-        'dish axis turning plus the focus leaving the feed image (a lateral feed offset d steers '
-        f'the beam by -BDF d/F). BDF = {BEAM_DEVIATION_FACTOR}, between the values of Lo\'s '
-        f'formula (k = {LO_TAPER_K}) for the 3.5 m offset aperture, '
-        f'{lo_bdf(REFL_DIAMETER, REFL_FOCAL_LENGTH):.2f}, and for its parent dish of '
-        f'{2 * (REFL_OFFSET + REFL_DIAMETER / 2)} m, '
+        'K_V, beam angles (rotations about body x, y; boresight +z) per modal coordinate, from '
+        'the FE mode shapes of the dish (hub, ribs and rim; the arms excluded). Each mode\'s '
+        'dish motion is fitted by a rigid motion (translation t, rotation theta about the '
+        'dish\'s centre of mass), weighted by the dish\'s FE consistent mass matrix (ribs, rim '
+        'and the shell lumped by area): the rigid motion with the mode\'s linear and angular '
+        'momentum of the dish; weighting by the dish area instead (shell nodes only) changes '
+        f'K_V by at most {100 * kv_diff:.2g} % of its largest entry. With the feed image fixed '
+        'to the body, the boresight moves by theta x z + (BDF/F) delta_f, delta_f the '
+        'displacement of the dish focus: the dish axis turning plus the focus leaving the feed '
+        'image (a lateral feed offset d steers the beam by -BDF d/F). BDF = '
+        f'{BEAM_DEVIATION_FACTOR}, between the values of Lo\'s formula (k = {LO_TAPER_K}) for '
+        f'the 3.5 m offset aperture, {lo_bdf(REFL_DIAMETER, REFL_FOCAL_LENGTH):.2f}, and for '
+        f'its parent dish of {2 * (REFL_OFFSET + REFL_DIAMETER / 2)} m, '
         f'{lo_bdf(2 * (REFL_OFFSET + REFL_DIAMETER / 2), REFL_FOCAL_LENGTH):.2f}; F = '
         f'{REFL_FOCAL_LENGTH} m. For a tilt alpha about the vertex this gives (1 + BDF) alpha = '
         f'{1 + BEAM_DEVIATION_FACTOR:.2f} alpha, i.e. 2 alpha times an effective factor '
@@ -1095,8 +1235,18 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
         f'rocking stiffness w^2/Phi\'^2 = {bm.omega[0] ** 2 / PHI_SLOPE ** 2:.0f} and '
         f'{bm.omega[1] ** 2 / PHI_SLOPE ** 2:.0f} N m/rad: a soft, latch-dominated interface.')
     w.q(4, 'damping', [ZETA_BOOM] * 2, '1', 'paper Table 3, nominal zeta_ASB = 0.01 (both modes).')
+    fb = d['fe_boom']
     src_b = (f'Table 3 nominal, one mode per lateral direction: Phi\'_AS = {PHI_SLOPE}, Phi_AS = '
-             f'{PHI_DISPLACEMENT}. A mass-normalised mode turning the drive centre by Phi\' and '
+             f'{PHI_DISPLACEMENT}. Table 3 is the paper\'s own FE data for the boom, so it is '
+             'kept, and this entry does not come from the apcs_structures FE model: its boom '
+             f'(structures.boom: clamped CFRP tube of {fb["parameters"]["length"]:g} m, '
+             f'r {1e3 * fb["parameters"]["r_outer"]:g} mm, '
+             f't {1e3 * fb["parameters"]["thickness"]:g} mm, subreflector and APM '
+             f'{fb["parameters"]["tip_mass"]:g} kg at the tip) has its first bending pair at '
+             f'{nums(fb["frequencies_hz"], ".2f")} Hz with Phi_AS = '
+             f'{nums(fb["Phi"], ".3f")} and Phi\'_AS = {nums(fb["Phi_slope"], ".3f")} per unit '
+             'modal coordinate, not Table 3\'s: a bare tube, without the tower and the '
+             'compliance of its base that Table 3\'s critical mode contains. A mass-normalised mode turning the drive centre by Phi\' and '
              'moving it laterally by Phi is a rotation by Phi\' about an axis |Phi/Phi\'| = '
              f'{bm.lever:.3f} m from it, with effective inertia 1/Phi\'^2 = '
              f'{1 / PHI_SLOPE ** 2:.1f} kg m^2 about that axis (effective lateral mass at the '
@@ -1120,7 +1270,7 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
         f'drive centre from the tower base: {BOOM_REACH_X} m east (boom reach) and '
         f'|Phi/Phi\'| = {bm.lever:.3f} m up; in the body frame {np.round(bm.tip, 3).tolist()} m, '
         f'just above the earth face near its east edge, {sub.b:.3f} m beyond the prime focus of '
-        f'the east dish (Gregorian-type; F1 = {np.round(r.focus, 3).tolist()} m).')
+        f'the east dish (Gregorian-type; F1 = {np.round(d["focus"], 3).tolist()} m).')
     w.q(4, 'tip_translation', mat(bm.tip_translation), 'kg^-0.5',
         'Phi_AS as a vector: Phi\' e x r_tip of the rocking modes. Along the displacement '
         f'directions (-x for apm_az, +y for apm_el) it is +{PHI_DISPLACEMENT} = Table 3 nominal; '
@@ -1186,9 +1336,10 @@ def table(d: dict, c: dict) -> str:
     hz = lambda omega: ' '.join(f'{x / TWO_PI:.3g}' for x in omega)
     rows = [('part', 'mass kg', 'mode frequencies Hz', 'max|P| kg^0.5', 'max|H| kg^0.5 m')]
     rows.append(('bus (box)', f'{d["m_bus"]:.1f}', '-', '-', '-'))
-    for name, model in (('paddle (each)', paddle), ('main_reflector', refl),
-                        ('tower+boom', boom)):
-        rows.append((name, f'{model.body.mass.sum():.1f}', hz(model.omega),
+    for name, model, mass in (('paddle (each)', paddle, paddle.mass),
+                              ('main_reflector', refl, refl.mass),
+                              ('tower+boom', boom, float(boom.body.mass.sum()))):
+        rows.append((name, f'{mass:.1f}', hz(model.omega),
                      f'{np.abs(model.P).max():.3f}', f'{np.abs(model.H).max():.2f}'))
     rows.append(('subreflector', f'{sub.mass:.2f}', '-', '-', '-'))
     widths = [max(len(row[i]) for row in rows) for i in range(5)]
@@ -1209,7 +1360,18 @@ def table(d: dict, c: dict) -> str:
         f'{nums(eff["main_reflector"])}, tower+boom {nums(eff["tower_and_boom"])}',
         'largest eigenvalue of sum P P^T vs mass [kg]: '
         + ', '.join(f'{k} {v[0]:.1f} < {v[1]:.1f}' for k, v in c['bound'].items()),
-        f'reflector K_V max {np.abs(refl.K_V).max():.4f} rad kg^-0.5 m^-1',
+        f'paddle FE modes retained {list(paddle.retained)} of {paddle.computed.mode_count} '
+        f'(band < {PADDLE_BAND_HZ:g} Hz, share >= {PADDLE_MIN_SHARE:g}); shares of all: '
+        f'{nums(paddle.share, ".3f")}',
+        f'reflector FE modes retained {list(refl.retained)} of {refl.computed.mode_count} '
+        f'(beam share >= {REFL_MIN_BEAM_SHARE:g}); shares of all: {nums(refl.share, ".1e")}',
+        f'reflector K_V (x; y) rows: {nums(refl.K_V[0], ".4f")}; {nums(refl.K_V[1], ".4f")} '
+        'rad kg^-0.5 m^-1',
+        f'reflector K_V area-weighted instead of mass-weighted: largest change '
+        f'{np.abs(refl.K_V_area[:, list(refl.retained)] - refl.K_V).max():.2e}',
+        f'FE boom (structures.boom, not used): {nums(d["fe_boom"]["frequencies_hz"], ".2f")} Hz, '
+        f'Phi_AS {nums(d["fe_boom"]["Phi"], ".3f")}, Phi\'_AS '
+        f'{nums(d["fe_boom"]["Phi_slope"], ".3f")} (Table 3: 0.060, -0.157; kept)',
         f'boom: Phi_AS {PHI_DISPLACEMENT}, Phi\'_AS {PHI_SLOPE}, lever {boom.lever:.3f} m, '
         f'tower {boom.tower_mass:.2f} kg, truss depth y {boom.tower_depth_y:.3f} m',
         f'subreflector: I_AS {sub.inertia[0, 0]:.4f} kg m^2, K_B {sub.K_B:.4f}, gamma '
@@ -1222,25 +1384,48 @@ def table(d: dict, c: dict) -> str:
 
 
 def cross_check(d: dict, path: Path) -> str:
-    """If apcs_dynamics is importable, recompute P, H with its helpers and load the file."""
-    try:
-        sys.path[:0] = [str(package) for package in sorted((REPO / 'src').glob('*'))
-                        if package.is_dir()]
-        from apcs_dynamics import modal
-        from apcs_dynamics.params import load_plant
-    except ImportError:
-        return 'apcs_dynamics not importable: cross-check skipped'
-    for name, model, origin in (('paddle', d['paddle'], np.zeros(3)),
-                                ('main_reflector', d['refl'], d['refl'].origin),
-                                ('tower+boom', d['boom'], d['boom'].root)):
-        mass = modal.lumped_mass_matrix(model.body.mass, model.body.inertia)
-        modal.check_modal_data(mass, model.modes, model.body.nodes, where=name)
-        P, H = modal.modal_momenta(mass, model.modes, model.body.nodes, origin)
-        if not (np.allclose(P, model.P, atol=1e-9) and np.allclose(H, model.H, atol=1e-9)):
-            raise AssertionError(f'{name}: P, H differ from apcs_dynamics.modal')
+    """Recompute P, H independently and load the file.
+
+    Tower + boom: P, H of the lumped model with apcs_dynamics.modal. Paddles and reflector:
+    the FE model turned into the body frame and placed (frame.transformed), its modes solved
+    again with P, H about the body origin; they must equal Omega_AT = C P and
+    Omega_AR = C H + (R x) C P of the retained modes (Eq. 16, 17), up to each mode's sign.
+    """
+    from apcs_dynamics.params import load_plant
+
+    boom = d['boom']
+    mass = modal.lumped_mass_matrix(boom.body.mass, boom.body.inertia)
+    modal.check_modal_data(mass, boom.modes, boom.body.nodes, where='tower+boom')
+    P, H = modal.modal_momenta(mass, boom.modes, boom.body.nodes, boom.root)
+    if not (np.allclose(P, boom.P, atol=1e-9) and np.allclose(H, boom.H, atol=1e-9)):
+        raise AssertionError('tower+boom: P, H differ from apcs_dynamics.modal')
+    worst = 0.0
+    placements = [(name, d['paddle'], origin, dcm) for name, origin, dcm in d['paddles']]
+    placements.append(('main_reflector', d['refl'], np.zeros(3), np.eye(3)))
+    for name, app, offset, dcm in placements:
+        turned = frame.transformed(app.structure.model, dcm, offset)
+        again = frame.modal_set(turned, app.computed.mode_count, origin=np.zeros(3))
+        again = again.select(list(app.retained))
+        origin_B = offset + dcm @ app.origin
+        at = dcm @ app.P
+        ar = dcm @ app.H + modal.skew(origin_B) @ at
+        for k in range(app.modes.mode_count):
+            sign = 1.0 if again.P[:, k] @ at[:, k] + again.H[:, k] @ ar[:, k] >= 0 else -1.0
+            scale = max(np.abs(at[:, k]).max(), np.abs(ar[:, k]).max())
+            error = max(np.abs(sign * again.P[:, k] - at[:, k]).max(),
+                        np.abs(sign * again.H[:, k] - ar[:, k]).max()) / scale
+            worst = max(worst, error)
+        # the wing's eigenproblem is ill-conditioned (stiff cross-members, soft spine):
+        # round-off moves its lowest frequency by ~2e-7 when the model is turned
+        if not np.allclose(again.frequencies, app.omega, rtol=1e-5):
+            raise AssertionError(f'{name}: frequencies change when the model is turned')
+    if worst > 1e-4:
+        raise AssertionError(f'FE appendages: C P, C H + (R x) C P differ from the modes '
+                             f'solved in the body frame by {worst:.2e} (relative)')
     plant = load_plant(path)
-    return (f'apcs_dynamics cross-check: P, H agree with apcs_dynamics.modal; '
-            f'load_plant({path.name}) accepted plant {plant.name!r}')
+    return (f'cross-check: tower+boom P, H agree with apcs_dynamics.modal; the FE paddles and '
+            f'reflector solved again in the body frame give C P and C H + (R x) C P within '
+            f'{worst:.1e} (Eq. 16, 17); load_plant({path.name}) accepted plant {plant.name!r}')
 
 
 def main(argv: list[str] | None = None) -> int:

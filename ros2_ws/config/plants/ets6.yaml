@@ -2,46 +2,52 @@
 # change the assumptions at the top of that script and run it again. The paper gives no flight
 # values (MODEL.md section 4): every number below is derived from public figures (2 t in
 # orbit, bus about 3 x 2 x 2.8 m, 30 m paddle span, 3.5 m reflector on two points,
-# zero-momentum 3-axis control), the paper's Table 3 and stated reasoning. Body frame: origin
-# at the bus geometric centre; x east (roll), y south (pitch), z toward the earth (yaw,
-# antenna boresight). Modal coordinates are mass-normalised.
+# zero-momentum 3-axis control), the paper's Table 3 and stated reasoning; the solar paddles'
+# and the main reflector's modes, modal momenta and mass properties come from the
+# apcs_structures frame FE models (structures.paddle, structures.reflector; docs/FE.md). Body
+# frame: origin at the bus geometric centre; x east (roll), y south (pitch), z toward the
+# earth (yaw, antenna boresight). Modal coordinates are mass-normalised.
 apcs_plant: 1
 name: ets6
 description: >-
   Representative ETS-VI (Engineering Test Satellite VI): three-axis stabilised body with
   zero-momentum reaction wheels; a 3.5 m offset main reflector deployed on the east face and
-  connected at two hinges (three support modes and one dish bending mode); north and south solar
-  paddles of 30 m span (out-of-plane, torsion and in-plane modes); the antenna tower and
-  subreflector boom with the paper's Table 3 critical mode in each lateral direction, carrying a
-  0.7 m subreflector on a two-axis APM (apm_az, apm_el). Derived by tools/derive_ets6_plant.py;
-  representative, not flight data.
+  connected at two hinges (4 interface-fixed modes of the apcs_structures FE reflector: the dish
+  swinging and twisting on its two deployment arms, then dish bending); north and south solar
+  paddles of 30 m span (4 FE modes: first out-of-plane bending, first torsion, first in-plane
+  bending, second out-of-plane bending); the antenna tower and subreflector boom with the paper's
+  Table 3 critical mode in each lateral direction, carrying a 0.7 m subreflector on a two-axis APM
+  (apm_az, apm_el). Derived by tools/derive_ets6_plant.py; representative, not flight data.
 body:
   dofs: [rx, ry, rz, tx, ty, tz]
   mass:
     value: 2000.0
     unit: "kg"
     source: >-
-      public figure: ETS-VI about 2 t in geostationary orbit. Budget used here: bus 1754.1 kg
-      (uniform box), two paddles 89.5 kg each, main reflector 30.9 kg, antenna tower + boom 31.6
-      kg, subreflector with APM rotor 4.36 kg.
+      public figure: ETS-VI about 2 t in geostationary orbit. Budget used here: bus 1753.3 kg
+      (uniform box), two paddles 89.52 kg each and the main reflector 31.69 kg (apcs_structures FE
+      models, masses from their FE mass matrices), antenna tower + boom 31.6 kg, subreflector with
+      APM rotor 4.36 kg.
   center_of_mass:
-    value: [0.06788033, 0.0, 0.02466357]
+    value: [0.06785118, 1.326615e-06, 0.02466674]
     unit: "m"
     source: >-
       whole spacecraft, from the bus geometric centre: sum of m_k c_k / m over the bus (centred on
-      the origin) and the lumped paddle, reflector, tower + boom and subreflector models (reflector
-      on the east side, tower on the earth face).
+      the origin), the FE paddle and reflector models (centres of mass from their FE mass matrices)
+      and the lumped tower + boom and subreflector models (reflector on the east side, tower on the
+      earth face).
   inertia:
-    value: [[17574.5, 0.0, 44.74653], [0.0, 3214.458, 0.0], [44.74653, 0.0, 18052.12]]
+    value: [[17600.57, -0.00725472, 43.09369], [-0.00725472, 3211.413, 0.00318851], [43.09369, 0.00318851, 18078.15]]
     unit: "kg m^2"
     source: >-
       whole spacecraft about the bus geometric centre, appendages undeformed, subreflector at zero
-      drive angle. Bus: uniform box 3.0 x 2.0 x 2.8 m of 1754.1 kg, m (b^2 + c^2)/12 = diag(1731,
-      2462, 1900). Plus, by parallel-axis sums over their lumped models (sum m_i (|r_i|^2 E - r_i
-      r_i^T) + I_i): each paddle (diag [7796.0, 41.0, 7836.0]), the main reflector (diag [58.0,
-      457.0, 447.0]), the tower + boom (diag [180.5, 192.4, 23.0]) and the subreflector (diag
-      [14.0, 22.5, 8.7]). The paddles dominate roll and yaw; the reflector on the east side gives
-      the x-z product of inertia.
+      drive angle. Bus: uniform box 3.0 x 2.0 x 2.8 m of 1753.3 kg, m (b^2 + c^2)/12 = diag(1730,
+      2461, 1899). Plus, by the parallel-axis theorem, each appendage's rigid inertia: each paddle
+      from the apcs_structures FE model's consistent mass matrix (R^T M R about the root, turned
+      into the body frame and moved to the origin: diag [7810.0, 41.0, 7851.0]), the main reflector
+      from its FE mass matrix (diag [56.0, 454.0, 445.0]), the tower + boom lumped model (diag
+      [180.5, 192.4, 23.0]) and the subreflector (diag [14.0, 22.5, 8.7]). The paddles dominate
+      roll and yaw; the reflector on the east side gives the x-z product of inertia.
   wheels:
     momentum:
       value: [0.0, 0.0, 0.0]
@@ -70,49 +76,65 @@ appendages:
       value: 89.52
       unit: "kg"
       source: >-
-        4 rigid panels of 3 x 2.4 m at 2.9 kg/m^2 (CFRP honeycomb, Si cells, harness, hinges) =
-        83.5 kg, plus a 2.0 m yoke of 6.0 kg. 57.6 m^2 of array in all, about 5 kW at the beginning
-        of life.
+        from the FE mass matrix of the wing (apcs_structures structures.paddle): 4 rigid panels of
+        3 x 2.4 m at 2.9 kg/m^2 (CFRP honeycomb, Si cells, harness, hinges) = 83.52 kg, plus a 2.0
+        m yoke of 6.0 kg. 57.6 m^2 of array in all, about 5 kW at the beginning of life.
     frequencies:
-      value: [0.7539822, 2.513274, 4.39823]
+      value: [0.7539822, 2.513274, 4.39823, 4.644318]
       unit: "rad/s"
       source: >-
-        0.12, 0.4, 0.7 Hz: first out-of-plane bending, first torsion, first in-plane bending of the
-        cantilevered wing; typical of large rigid-panel wings of the era (out-of-plane 0.1-0.2 Hz,
-        torsion 0.3-0.5 Hz, in-plane 0.5-1 Hz): out-of-plane at the low end for a 14 m four-panel
-        wing whose flexibility is in its hinges and yoke, torsion and in-plane mid-range.
-        Equivalent uniform stiffnesses that give them: EI_out = 1.23e+04, GJ = 1669, EI_in =
-        4.234e+05 N m^2.
+        0.12, 0.4, 0.7, 0.739 Hz: first out-of-plane bending, first torsion, first in-plane
+        bending, second out-of-plane bending of the cantilevered wing, the retained interface-fixed
+        modes of the FE model (below). The spine is tuned so that the first out-of-plane, torsion
+        and in-plane modes are at 0.12, 0.4, 0.7 Hz, typical of large rigid-panel wings of the era
+        (out-of-plane 0.1-0.2 Hz, torsion 0.3-0.5 Hz, in-plane 0.5-1 Hz): out-of-plane at the low
+        end for a 14 m four-panel wing whose flexibility is in its hinges and yoke; the others
+        follow from the FE model. Retained of the 12 lowest computed (to 4.21 Hz): every mode below
+        1 Hz (the paddles reach the beam only through the body, and the ACS and ADCS loops act
+        below 1 Hz: crossovers 0.012 and 0.3 Hz, the boom resonance at 1-1.2 Hz) that carries >= 5
+        % of the wing's mass (P_j^2/m) or of its inertia about the root (H_j^2/I_jj) in some
+        direction j; shares 93 %, 80 %, 95 %, 19 %. The largest dropped mode, at 4.21 Hz, carries
+        19 %; the mass of the dropped modes stays in the rigid body (body.inertia).
     damping:
-      value: [0.005, 0.005, 0.005]
+      value: [0.005, 0.005, 0.005, 0.005]
       unit: "1"
       source: >-
         structural damping of a hinged CFRP wing, 0.5 % (low, as measured on deployed arrays; no
         added damping).
     P:
-      value: [[0.0, 0.0, 0.0], [0.0, 0.0, 7.663933], [7.709085, 0.0, 0.0]]
+      value: [[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 7.38397, 0.0], [7.24383, 0.0, 0.0, -4.100677]]
       unit: "kg^0.5"
       source: >-
-        uniform-stiffness cantilever wing, 14.0 m, 89.5 kg (2 m yoke of 6.0 kg, 12 m of panels),
-        lumped into 42 elements of 0.333 m (nodal masses, each strip's rotary inertia m (dx^2 +
-        w^2)/12); bending modes from Hermite Euler-Bernoulli elements, torsion from a torsion rod
-        with the panels' polar inertia m w^2/12 per node; root clamped, modes mass-normalised
-        (Phi^T M Phi = I). Columns: out-of-plane, torsion, in-plane. P = sum m_i phi_i about the
-        root, paddle frame. Effective masses P^2 = 59.4, 0.0, 58.7 kg; per direction (x_a, y_a,
-        z_a) the sum over modes, diag(sum P P^T) = 0.0, 58.7, 59.4 kg, stays below the wing's 89.5
-        kg (a uniform cantilever's first mode takes 61 %; the root strip and the higher modes take
-        the rest).
+        apcs_structures FE model of one wing (structures.paddle, docs/FE.md): 57 nodes, 58
+        Euler-Bernoulli beam elements with consistent mass (CFRP E 120 GPa, G 45 GPa, 1600 kg/m^3);
+        2.0 m yoke of CFRP tubes (r 40 mm, t 1.2 mm: two legs from root fittings 0.3 m apart to the
+        hinges 1.0 m apart, X bracing, crossbar; the rest of its 6.0 kg at the hinges); 4 panels of
+        3 x 2.4 m at 2.9 kg/m^2 as an equivalent spine (panels and hinge lines smeared) with a
+        cross-member (r 25 mm, t 0.8 mm) at each of 4 stations per panel carrying the panel mass to
+        the edges (the plate's inertia about the span); both root fittings clamped at the drive
+        flange (the interface). Spine stiffnesses tuned to the three frequencies: EI_out = 7233, GJ
+        = 1242, EI_in = 3.166e+05 N m^2. Modes mass-normalised (Phi^T M Phi = I); sign: the largest
+        entry of each shape positive. P = translation rows of R^T M Phi (R the rigid-body modes
+        about the root, M the consistent mass matrix) = sum m_i phi_i, paddle frame. Effective
+        masses P^2 = 52.5, 0.0, 54.5, 16.8 kg; per direction (x_a, y_a, z_a) the sum over the
+        retained modes, diag(sum P P^T) = 0.0, 54.5, 69.3 kg, stays below the wing's 89.5 kg (the
+        higher modes and the clamped root take the rest).
     H:
-      value: [[0.0, 6.023842, 0.0], [-78.59891, 0.0, 0.0], [0.0, 0.0, 78.805]]
+      value: [[0.0, -5.70825, 0.0, 0.0], [-77.09639, 0.0, 0.0, 17.43586], [0.0, 0.0, 77.97335, 0.0]]
       unit: "kg^0.5 m"
       source: >-
-        uniform-stiffness cantilever wing, 14.0 m, 89.5 kg (2 m yoke of 6.0 kg, 12 m of panels),
-        lumped into 42 elements of 0.333 m (nodal masses, each strip's rotary inertia m (dx^2 +
-        w^2)/12); bending modes from Hermite Euler-Bernoulli elements, torsion from a torsion rod
-        with the panels' polar inertia m w^2/12 per node; root clamped, modes mass-normalised
-        (Phi^T M Phi = I). Columns: out-of-plane, torsion, in-plane. H = sum (r_i x m_i phi_i + I_i
-        sigma_i) about the root, paddle frame. Effective inertias H^2 about the root: 6178, 36,
-        6210 kg m^2.
+        apcs_structures FE model of one wing (structures.paddle, docs/FE.md): 57 nodes, 58
+        Euler-Bernoulli beam elements with consistent mass (CFRP E 120 GPa, G 45 GPa, 1600 kg/m^3);
+        2.0 m yoke of CFRP tubes (r 40 mm, t 1.2 mm: two legs from root fittings 0.3 m apart to the
+        hinges 1.0 m apart, X bracing, crossbar; the rest of its 6.0 kg at the hinges); 4 panels of
+        3 x 2.4 m at 2.9 kg/m^2 as an equivalent spine (panels and hinge lines smeared) with a
+        cross-member (r 25 mm, t 0.8 mm) at each of 4 stations per panel carrying the panel mass to
+        the edges (the plate's inertia about the span); both root fittings clamped at the drive
+        flange (the interface). Spine stiffnesses tuned to the three frequencies: EI_out = 7233, GJ
+        = 1242, EI_in = 3.166e+05 N m^2. Modes mass-normalised (Phi^T M Phi = I); sign: the largest
+        entry of each shape positive. H = rotation rows of R^T M Phi about the root (sum r_i x m_i
+        phi_i + I_i sigma_i), paddle frame. Effective inertias H^2 about the root: 5944, 33, 6080,
+        304 kg m^2 (the wing's inertia about the root diag 41, 6368, 6409 kg m^2).
   - name: paddle_south
     kind: paddle
     origin:
@@ -133,49 +155,65 @@ appendages:
       value: 89.52
       unit: "kg"
       source: >-
-        4 rigid panels of 3 x 2.4 m at 2.9 kg/m^2 (CFRP honeycomb, Si cells, harness, hinges) =
-        83.5 kg, plus a 2.0 m yoke of 6.0 kg. 57.6 m^2 of array in all, about 5 kW at the beginning
-        of life.
+        from the FE mass matrix of the wing (apcs_structures structures.paddle): 4 rigid panels of
+        3 x 2.4 m at 2.9 kg/m^2 (CFRP honeycomb, Si cells, harness, hinges) = 83.52 kg, plus a 2.0
+        m yoke of 6.0 kg. 57.6 m^2 of array in all, about 5 kW at the beginning of life.
     frequencies:
-      value: [0.7539822, 2.513274, 4.39823]
+      value: [0.7539822, 2.513274, 4.39823, 4.644318]
       unit: "rad/s"
       source: >-
-        0.12, 0.4, 0.7 Hz: first out-of-plane bending, first torsion, first in-plane bending of the
-        cantilevered wing; typical of large rigid-panel wings of the era (out-of-plane 0.1-0.2 Hz,
-        torsion 0.3-0.5 Hz, in-plane 0.5-1 Hz): out-of-plane at the low end for a 14 m four-panel
-        wing whose flexibility is in its hinges and yoke, torsion and in-plane mid-range.
-        Equivalent uniform stiffnesses that give them: EI_out = 1.23e+04, GJ = 1669, EI_in =
-        4.234e+05 N m^2.
+        0.12, 0.4, 0.7, 0.739 Hz: first out-of-plane bending, first torsion, first in-plane
+        bending, second out-of-plane bending of the cantilevered wing, the retained interface-fixed
+        modes of the FE model (below). The spine is tuned so that the first out-of-plane, torsion
+        and in-plane modes are at 0.12, 0.4, 0.7 Hz, typical of large rigid-panel wings of the era
+        (out-of-plane 0.1-0.2 Hz, torsion 0.3-0.5 Hz, in-plane 0.5-1 Hz): out-of-plane at the low
+        end for a 14 m four-panel wing whose flexibility is in its hinges and yoke; the others
+        follow from the FE model. Retained of the 12 lowest computed (to 4.21 Hz): every mode below
+        1 Hz (the paddles reach the beam only through the body, and the ACS and ADCS loops act
+        below 1 Hz: crossovers 0.012 and 0.3 Hz, the boom resonance at 1-1.2 Hz) that carries >= 5
+        % of the wing's mass (P_j^2/m) or of its inertia about the root (H_j^2/I_jj) in some
+        direction j; shares 93 %, 80 %, 95 %, 19 %. The largest dropped mode, at 4.21 Hz, carries
+        19 %; the mass of the dropped modes stays in the rigid body (body.inertia).
     damping:
-      value: [0.005, 0.005, 0.005]
+      value: [0.005, 0.005, 0.005, 0.005]
       unit: "1"
       source: >-
         structural damping of a hinged CFRP wing, 0.5 % (low, as measured on deployed arrays; no
         added damping).
     P:
-      value: [[0.0, 0.0, 0.0], [0.0, 0.0, 7.663933], [7.709085, 0.0, 0.0]]
+      value: [[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 7.38397, 0.0], [7.24383, 0.0, 0.0, -4.100677]]
       unit: "kg^0.5"
       source: >-
-        uniform-stiffness cantilever wing, 14.0 m, 89.5 kg (2 m yoke of 6.0 kg, 12 m of panels),
-        lumped into 42 elements of 0.333 m (nodal masses, each strip's rotary inertia m (dx^2 +
-        w^2)/12); bending modes from Hermite Euler-Bernoulli elements, torsion from a torsion rod
-        with the panels' polar inertia m w^2/12 per node; root clamped, modes mass-normalised
-        (Phi^T M Phi = I). Columns: out-of-plane, torsion, in-plane. P = sum m_i phi_i about the
-        root, paddle frame. Effective masses P^2 = 59.4, 0.0, 58.7 kg; per direction (x_a, y_a,
-        z_a) the sum over modes, diag(sum P P^T) = 0.0, 58.7, 59.4 kg, stays below the wing's 89.5
-        kg (a uniform cantilever's first mode takes 61 %; the root strip and the higher modes take
-        the rest).
+        apcs_structures FE model of one wing (structures.paddle, docs/FE.md): 57 nodes, 58
+        Euler-Bernoulli beam elements with consistent mass (CFRP E 120 GPa, G 45 GPa, 1600 kg/m^3);
+        2.0 m yoke of CFRP tubes (r 40 mm, t 1.2 mm: two legs from root fittings 0.3 m apart to the
+        hinges 1.0 m apart, X bracing, crossbar; the rest of its 6.0 kg at the hinges); 4 panels of
+        3 x 2.4 m at 2.9 kg/m^2 as an equivalent spine (panels and hinge lines smeared) with a
+        cross-member (r 25 mm, t 0.8 mm) at each of 4 stations per panel carrying the panel mass to
+        the edges (the plate's inertia about the span); both root fittings clamped at the drive
+        flange (the interface). Spine stiffnesses tuned to the three frequencies: EI_out = 7233, GJ
+        = 1242, EI_in = 3.166e+05 N m^2. Modes mass-normalised (Phi^T M Phi = I); sign: the largest
+        entry of each shape positive. P = translation rows of R^T M Phi (R the rigid-body modes
+        about the root, M the consistent mass matrix) = sum m_i phi_i, paddle frame. Effective
+        masses P^2 = 52.5, 0.0, 54.5, 16.8 kg; per direction (x_a, y_a, z_a) the sum over the
+        retained modes, diag(sum P P^T) = 0.0, 54.5, 69.3 kg, stays below the wing's 89.5 kg (the
+        higher modes and the clamped root take the rest).
     H:
-      value: [[0.0, 6.023842, 0.0], [-78.59891, 0.0, 0.0], [0.0, 0.0, 78.805]]
+      value: [[0.0, -5.70825, 0.0, 0.0], [-77.09639, 0.0, 0.0, 17.43586], [0.0, 0.0, 77.97335, 0.0]]
       unit: "kg^0.5 m"
       source: >-
-        uniform-stiffness cantilever wing, 14.0 m, 89.5 kg (2 m yoke of 6.0 kg, 12 m of panels),
-        lumped into 42 elements of 0.333 m (nodal masses, each strip's rotary inertia m (dx^2 +
-        w^2)/12); bending modes from Hermite Euler-Bernoulli elements, torsion from a torsion rod
-        with the panels' polar inertia m w^2/12 per node; root clamped, modes mass-normalised
-        (Phi^T M Phi = I). Columns: out-of-plane, torsion, in-plane. H = sum (r_i x m_i phi_i + I_i
-        sigma_i) about the root, paddle frame. Effective inertias H^2 about the root: 6178, 36,
-        6210 kg m^2.
+        apcs_structures FE model of one wing (structures.paddle, docs/FE.md): 57 nodes, 58
+        Euler-Bernoulli beam elements with consistent mass (CFRP E 120 GPa, G 45 GPa, 1600 kg/m^3);
+        2.0 m yoke of CFRP tubes (r 40 mm, t 1.2 mm: two legs from root fittings 0.3 m apart to the
+        hinges 1.0 m apart, X bracing, crossbar; the rest of its 6.0 kg at the hinges); 4 panels of
+        3 x 2.4 m at 2.9 kg/m^2 as an equivalent spine (panels and hinge lines smeared) with a
+        cross-member (r 25 mm, t 0.8 mm) at each of 4 stations per panel carrying the panel mass to
+        the edges (the plate's inertia about the span); both root fittings clamped at the drive
+        flange (the interface). Spine stiffnesses tuned to the three frequencies: EI_out = 7233, GJ
+        = 1242, EI_in = 3.166e+05 N m^2. Modes mass-normalised (Phi^T M Phi = I); sign: the largest
+        entry of each shape positive. H = rotation rows of R^T M Phi about the root (sum r_i x m_i
+        phi_i + I_i sigma_i), paddle frame. Effective inertias H^2 about the root: 5944, 33, 6080,
+        304 kg m^2 (the wing's inertia about the root diag 41, 6368, 6409 kg m^2).
   - name: main_reflector
     kind: reflector
     origin:
@@ -186,70 +224,90 @@ appendages:
         = -1.0 m (paper Fig. 3: two-point connection). Appendage frame parallel to the body frame
         (dcm_BA omitted = identity).
     mass:
-      value: 30.92872
+      value: 31.69283
       unit: "kg"
       source: >-
-        offset CFRP dish of 3.5 m projected diameter (10.42 m^2 of curved surface at 2.2 kg/m^2,
-        skins on honeycomb with radial back ribs = 22.9 kg), rim ring 3.0 kg, two deployment arms
-        with hinge halves 2.5 kg each.
+        from the FE mass matrix of the reflector (apcs_structures structures.reflector): offset
+        CFRP dish of 3.5 m projected diameter, 26.69 kg (shell 10.42 m^2 of curved surface at 1.6
+        kg/m^2 = 16.68 kg, 12 radial rib tubes 6.99 kg, rim tube 3.02 kg), two deployment arms with
+        hinge halves and latches 2.5 kg each (both tubes 1.20 kg, the rest, 3.80 kg, at the two
+        hinge nodes).
     frequencies:
-      value: [15.70796, 20.10619, 25.13274, 50.26548]
+      value: [16.88928, 29.30098, 67.02575, 87.20325]
       unit: "rad/s"
       source: >-
-        2.5, 3.2, 4, 8 Hz: dish on its two-point support rotating about the hinge line (flap),
-        about the arm direction (twist), about the third principal axis (sway), then the first dish
-        bending mode. Deployed antennas are specified above ~1-2 Hz (a decade clear of the ACS
-        bandwidth and the paddle modes); the paper's Fig. 11 sweeps this rigidity and finds the
-        beam deviation far below 0.001 deg over its range, so a mid-range nominal is used: with
-        these values the paper's 1 N m, 0.4 s body torque moves the beam through the reflector
-        modes (K_V xi) by at most 2.3e-04, 4.0e-04, 2.8e-05 deg for a torque about x, y, z (linear
-        model, computed by the script). The support modes follow the two-point geometry (hinge line
-        softest); a ribbed sandwich dish bends well above them.
+        2.69, 4.66, 10.7, 13.9 Hz: the retained interface-fixed modes of the FE reflector: 2.69 Hz
+        (effective mass 19.7 kg, mostly along z; largest coupling Omega_AR about body y); 4.66 Hz
+        (effective mass 5.3 kg, mostly along y; largest coupling Omega_AR about body z); 10.7 Hz
+        (effective mass 1.8 kg, mostly along y; largest coupling Omega_AR about body z); 13.9 Hz
+        (effective mass 10.9 kg, mostly along z; largest coupling Omega_AR about body y). Share of
+        the strain energy in the two deployment arms (the rest in the dish's ribs and rim): 91 %,
+        65 %, 35 %, 41 %, i.e. the dish moving on its arms, the dish moving on its arms, dish
+        bending, dish bending. Retained of the 16 lowest computed (to 91 Hz): the modes whose
+        quasi-static beam response to a body angular acceleration, max_ij |K_V,ik Omega_AR,jk| /
+        w_k^2, is at least 1 % of the largest mode's (shares 100 %, 32 %, 4.7 %, 2.3 %; the next,
+        at 27.8 Hz, 0.062 %). The dropped mode of largest effective mass, 19.3 kg at 20 Hz, hardly
+        moves the beam (|K_V| 2.0e-04); no dropped mode couples to the body more than 1.0 % of J
+        about an axis (Omega_AR^2 / J_ii); their mass stays in the rigid body (body.inertia). The
+        FE model's own frequencies, not tuned: all above the ADCS crossover (0.3 Hz) and the boom
+        resonance (1-1.2 Hz) by far; the paper's Fig. 11 sweeps this rigidity. With these modes the
+        paper's 1 N m, 0.4 s body torque moves the beam through the reflector modes (K_V xi) by at
+        most 4.2e-05, 4.4e-04, 1.1e-04 deg for a torque about x, y, z (linear model, body free, no
+        ADCS; computed by the script), far below the 0.001 deg budget.
     damping:
       value: [0.005, 0.005, 0.005, 0.005]
       unit: "1"
       source: >-
         CFRP dish on latched hinges: 0.5 % (lightly damped; the paper does not give zeta_A).
     P:
-      value: [[0.03144046, 0.0, 0.0, -3.139754], [0.0, 0.7075135, 4.6177, 0.0], [-4.911338, 0.0, 0.0, -1.013977]]
+      value: [[-0.6189684, -0.0001222624, -0.0005649818, 2.073472], [-2.687436e-05, 2.303724, 1.327016, 0.0002416465], [4.396621, -0.0002106873, -0.0003212098, 2.577092]]
       unit: "kg^0.5"
       source: >-
-        lumped model: offset paraboloid (F = 2.8 m, aperture centre 2.0 m off the parent axis) on a
-        polar grid of 864 shell nodes (mass ~ curved area) + 72 rim nodes + 2 arms of 8 nodes.
-        Modes 0-2: rigid rotation by alpha = 1/sqrt(I_axis) about the principal axes of the
-        reflector's inertia about the hinge midpoint (axes [[0.0, 1.0, 0.0], [0.998, 0.0, 0.064],
-        [-0.064, 0.0, 0.998]], I_axis 166.8, 26.9, 188.0 kg m^2), i.e. the dish moving on the
-        flexibility of its two hinges; mode 3: rim flapping along the surface normal, w = rho^2/R^2
-        about the arm attachments, M-orthogonalised to modes 0-2 (52 % of the shape remains) and
-        mass-normalised; arms fixed in mode 3. P = sum m_i phi_i = m (e x (c - O_A))/sqrt(I_axis)
-        for the rigid modes. Effective masses 24.1, 0.5, 21.3, 10.9 kg; largest eigenvalue of sum P
-        P^T 25.7 kg < 30.9 kg.
+        apcs_structures FE model (structures.reflector, docs/FE.md), two-point connected,
+        interface-fixed: 69 nodes, 80 Euler-Bernoulli beam elements with consistent mass (CFRP E
+        120 GPa, G 45 GPa, 1600 kg/m^3): offset paraboloid (F = 2.8 m, aperture centre 2.0 m off
+        the parent axis, vertex [1.7654, 0.0, -1.4641] m, i.e. F1 at the prime focus) with a hub at
+        the aperture centre, 12 radial rib tubes (r 40 mm, t 0.8 mm; 4 elements each), a rim tube
+        (r 30 mm, t 0.9 mm), the shell mass lumped on the dish nodes (nearest node, by curved
+        area), two arm tubes (r 40 mm, t 1 mm) from the hinges to station 2 of the ribs nearest
+        them; both hinge nodes clamped. Validated against CalculiX 2.20 (tests/test_calculix.py:
+        frequencies within 0.62 %, P 0.83 %, H 0.69 %). Modes mass-normalised; sign: the largest
+        entry of each shape positive. P = translation rows of R^T M Phi about the hinge midpoint
+        O_A = sum m_i phi_i, body axes. Effective masses 19.7, 5.3, 1.8, 10.9 kg; largest
+        eigenvalue of sum P P^T 26.3 kg < 31.7 kg.
     H:
-      value: [[0.0, 5.172145, -0.8803912, 0.0], [12.91394, 0.0, 0.0, 0.0], [0.0, 0.3327582, 13.68415, 0.0]]
+      value: [[0.0002166139, -4.504604, 1.354706, 0.0004661209], [-12.68713, 1.92166e-05, 0.0003803794, -2.279299], [-9.439749e-05, 7.696536, 8.435407, 0.001693734]]
       unit: "kg^0.5 m"
       source: >-
-        lumped model: offset paraboloid (F = 2.8 m, aperture centre 2.0 m off the parent axis) on a
-        polar grid of 864 shell nodes (mass ~ curved area) + 72 rim nodes + 2 arms of 8 nodes.
-        Modes 0-2: rigid rotation by alpha = 1/sqrt(I_axis) about the principal axes of the
-        reflector's inertia about the hinge midpoint (axes [[0.0, 1.0, 0.0], [0.998, 0.0, 0.064],
-        [-0.064, 0.0, 0.998]], I_axis 166.8, 26.9, 188.0 kg m^2), i.e. the dish moving on the
-        flexibility of its two hinges; mode 3: rim flapping along the surface normal, w = rho^2/R^2
-        about the arm attachments, M-orthogonalised to modes 0-2 (52 % of the shape remains) and
-        mass-normalised; arms fixed in mode 3. H = sum r_i x m_i phi_i about the hinge midpoint =
-        I_OA e/sqrt(I_axis) for the rigid modes.
+        apcs_structures FE model (structures.reflector, docs/FE.md), two-point connected,
+        interface-fixed: 69 nodes, 80 Euler-Bernoulli beam elements with consistent mass (CFRP E
+        120 GPa, G 45 GPa, 1600 kg/m^3): offset paraboloid (F = 2.8 m, aperture centre 2.0 m off
+        the parent axis, vertex [1.7654, 0.0, -1.4641] m, i.e. F1 at the prime focus) with a hub at
+        the aperture centre, 12 radial rib tubes (r 40 mm, t 0.8 mm; 4 elements each), a rim tube
+        (r 30 mm, t 0.9 mm), the shell mass lumped on the dish nodes (nearest node, by curved
+        area), two arm tubes (r 40 mm, t 1 mm) from the hinges to station 2 of the ribs nearest
+        them; both hinge nodes clamped. Validated against CalculiX 2.20 (tests/test_calculix.py:
+        frequencies within 0.62 %, P 0.83 %, H 0.69 %). Modes mass-normalised; sign: the largest
+        entry of each shape positive. H = rotation rows of R^T M Phi about the hinge midpoint O_A
+        (sum r_i x m_i phi_i + I_i sigma_i), body axes; Omega_AR = H + (O_A x) P does not depend on
+        O_A (Eq. 17; tests/test_ets6_plant.py).
     beam_sensitivity:
-      value: [[0.0, 0.328086, -0.0138648, 0.0], [0.1323466, 0.0, 0.0, -0.1419902]]
+      value: [[5.461178e-06, -0.2961328, 0.2447311, 1.955675e-05], [-0.1838311, -6.489171e-07, -5.00941e-05, 0.2581131]]
       unit: "rad kg^-0.5 m^-1"
       source: >-
-        K_V, beam angles (rotations about body x, y; boresight +z) per modal coordinate. Each
-        mode's dish displacement is fitted by a rigid motion (translation t, rotation theta,
-        mass-weighted least squares); with the feed image fixed to the body, the boresight moves by
-        theta x z + (BDF/F) delta_f, delta_f the displacement of the dish focus: the dish axis
-        turning plus the focus leaving the feed image (a lateral feed offset d steers the beam by
-        -BDF d/F). BDF = 0.85, between the values of Lo's formula (k = 0.36) for the 3.5 m offset
-        aperture, 0.94, and for its parent dish of 7.5 m, 0.80; F = 2.8 m. For a tilt alpha about
-        the vertex this gives (1 + BDF) alpha = 1.85 alpha, i.e. 2 alpha times an effective factor
-        0.925; tilts about the hinges also move the focus, which the second term adds.
+        K_V, beam angles (rotations about body x, y; boresight +z) per modal coordinate, from the
+        FE mode shapes of the dish (hub, ribs and rim; the arms excluded). Each mode's dish motion
+        is fitted by a rigid motion (translation t, rotation theta about the dish's centre of
+        mass), weighted by the dish's FE consistent mass matrix (ribs, rim and the shell lumped by
+        area): the rigid motion with the mode's linear and angular momentum of the dish; weighting
+        by the dish area instead (shell nodes only) changes K_V by at most 0.069 % of its largest
+        entry. With the feed image fixed to the body, the boresight moves by theta x z + (BDF/F)
+        delta_f, delta_f the displacement of the dish focus: the dish axis turning plus the focus
+        leaving the feed image (a lateral feed offset d steers the beam by -BDF d/F). BDF = 0.85,
+        between the values of Lo's formula (k = 0.36) for the 3.5 m offset aperture, 0.94, and for
+        its parent dish of 7.5 m, 0.80; F = 2.8 m. For a tilt alpha about the vertex this gives (1
+        + BDF) alpha = 1.85 alpha, i.e. 2 alpha times an effective factor 0.925; tilts about the
+        hinges also move the focus, which the second term adds.
 subreflector:
   name: subreflector_boom
   axes:
@@ -312,34 +370,44 @@ subreflector:
       value: [[-4.375707, 0.0], [0.0, 4.375707], [0.63585, 0.0]]
       unit: "kg^0.5"
       source: >-
-        Table 3 nominal, one mode per lateral direction: Phi'_AS = -0.157, Phi_AS = 0.06. A
-        mass-normalised mode turning the drive centre by Phi' and moving it laterally by Phi is a
-        rotation by Phi' about an axis |Phi/Phi'| = 0.382 m from it, with effective inertia
-        1/Phi'^2 = 40.6 kg m^2 about that axis (effective lateral mass at the drive centre 1/Phi^2
-        = 278 kg): far more than a bare CFRP boom (10-20 kg would give Phi ~ 0.5), so the mode is
-        the antenna tower + boom assembly moving together. Lumped model: tower (CFRP truss, 2.0 m,
-        25.6 kg, longerons 0.6 x 0.931 m), boom arm 3.0 kg reaching 0.9 m east at 0.382 m above the
-        base, APM stator 3.0 kg at the drive centre; tower mass and truss depth in y solved so that
-        the inertia about the base is 1/Phi'^2 about both x and y. Modes: rigid rocking by alpha =
-        Phi' about y (mode 0) and x (mode 1) through the base, on the compliance of the base
-        interface. P = sum m_i phi_i about the root (boom frame = body frame). Effective masses
-        19.6, 19.1 kg < the assembly's 31.6 kg.
+        Table 3 nominal, one mode per lateral direction: Phi'_AS = -0.157, Phi_AS = 0.06. Table 3
+        is the paper's own FE data for the boom, so it is kept, and this entry does not come from
+        the apcs_structures FE model: its boom (structures.boom: clamped CFRP tube of 2 m, r 40 mm,
+        t 1.5 mm, subreflector and APM 7.36 kg at the tip) has its first bending pair at 6.48, 6.49
+        Hz with Phi_AS = 0.360, 0.360 and Phi'_AS = 0.270, 0.270 per unit modal coordinate, not
+        Table 3's: a bare tube, without the tower and the compliance of its base that Table 3's
+        critical mode contains. A mass-normalised mode turning the drive centre by Phi' and moving
+        it laterally by Phi is a rotation by Phi' about an axis |Phi/Phi'| = 0.382 m from it, with
+        effective inertia 1/Phi'^2 = 40.6 kg m^2 about that axis (effective lateral mass at the
+        drive centre 1/Phi^2 = 278 kg): far more than a bare CFRP boom (10-20 kg would give Phi ~
+        0.5), so the mode is the antenna tower + boom assembly moving together. Lumped model: tower
+        (CFRP truss, 2.0 m, 25.6 kg, longerons 0.6 x 0.931 m), boom arm 3.0 kg reaching 0.9 m east
+        at 0.382 m above the base, APM stator 3.0 kg at the drive centre; tower mass and truss
+        depth in y solved so that the inertia about the base is 1/Phi'^2 about both x and y. Modes:
+        rigid rocking by alpha = Phi' about y (mode 0) and x (mode 1) through the base, on the
+        compliance of the base interface. P = sum m_i phi_i about the root (boom frame = body
+        frame). Effective masses 19.6, 19.1 kg < the assembly's 31.6 kg.
     H:
       value: [[0.0, -6.369427], [-6.369427, 0.0], [0.0, 0.243]]
       unit: "kg^0.5 m"
       source: >-
-        Table 3 nominal, one mode per lateral direction: Phi'_AS = -0.157, Phi_AS = 0.06. A
-        mass-normalised mode turning the drive centre by Phi' and moving it laterally by Phi is a
-        rotation by Phi' about an axis |Phi/Phi'| = 0.382 m from it, with effective inertia
-        1/Phi'^2 = 40.6 kg m^2 about that axis (effective lateral mass at the drive centre 1/Phi^2
-        = 278 kg): far more than a bare CFRP boom (10-20 kg would give Phi ~ 0.5), so the mode is
-        the antenna tower + boom assembly moving together. Lumped model: tower (CFRP truss, 2.0 m,
-        25.6 kg, longerons 0.6 x 0.931 m), boom arm 3.0 kg reaching 0.9 m east at 0.382 m above the
-        base, APM stator 3.0 kg at the drive centre; tower mass and truss depth in y solved so that
-        the inertia about the base is 1/Phi'^2 about both x and y. Modes: rigid rocking by alpha =
-        Phi' about y (mode 0) and x (mode 1) through the base, on the compliance of the base
-        interface. H = sum (r_i x m_i phi_i + I_i sigma_i) about the root = I_base e Phi'; its main
-        entries are sqrt(I_base) = 1/|Phi'|.
+        Table 3 nominal, one mode per lateral direction: Phi'_AS = -0.157, Phi_AS = 0.06. Table 3
+        is the paper's own FE data for the boom, so it is kept, and this entry does not come from
+        the apcs_structures FE model: its boom (structures.boom: clamped CFRP tube of 2 m, r 40 mm,
+        t 1.5 mm, subreflector and APM 7.36 kg at the tip) has its first bending pair at 6.48, 6.49
+        Hz with Phi_AS = 0.360, 0.360 and Phi'_AS = 0.270, 0.270 per unit modal coordinate, not
+        Table 3's: a bare tube, without the tower and the compliance of its base that Table 3's
+        critical mode contains. A mass-normalised mode turning the drive centre by Phi' and moving
+        it laterally by Phi is a rotation by Phi' about an axis |Phi/Phi'| = 0.382 m from it, with
+        effective inertia 1/Phi'^2 = 40.6 kg m^2 about that axis (effective lateral mass at the
+        drive centre 1/Phi^2 = 278 kg): far more than a bare CFRP boom (10-20 kg would give Phi ~
+        0.5), so the mode is the antenna tower + boom assembly moving together. Lumped model: tower
+        (CFRP truss, 2.0 m, 25.6 kg, longerons 0.6 x 0.931 m), boom arm 3.0 kg reaching 0.9 m east
+        at 0.382 m above the base, APM stator 3.0 kg at the drive centre; tower mass and truss
+        depth in y solved so that the inertia about the base is 1/Phi'^2 about both x and y. Modes:
+        rigid rocking by alpha = Phi' about y (mode 0) and x (mode 1) through the base, on the
+        compliance of the base interface. H = sum (r_i x m_i phi_i + I_i sigma_i) about the root =
+        I_base e Phi'; its main entries are sqrt(I_base) = 1/|Phi'|.
     tip_position:
       value: [0.9, 0.0, 0.3821656]
       unit: "m"
