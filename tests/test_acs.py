@@ -351,7 +351,11 @@ def test_the_design_meets_its_margin_criterion_at_every_paddle_angle(paddle_angl
 def test_every_flexible_mode_of_the_body_axes_is_in_the_margin_table():
     results = loop_margins(0.0)
     names = [mode.name for mode in results[0].modes]
-    assert len(names) == 12          # 3 + 3 paddle, 4 reflector, 2 boom modes (drive held)
+    # one entry per flexible coordinate of the plant: every appendage mode and the boom
+    # modes (the drive held)
+    params = ets6().params
+    flexible = sum(len(a.omega) for a in params.appendages) + len(params.subreflector.omega)
+    assert len(names) == flexible
     assert any('paddle' in n for n in names) and any('main_reflector' in n for n in names)
     assert any('subreflector_boom' in n for n in names)
     # the strongest coupling: the symmetric out-of-plane paddle mode in roll

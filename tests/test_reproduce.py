@@ -33,11 +33,37 @@ def test_worst_case_disagreement_with_the_paper_carries_its_reason(table3_claims
     assert "Phi'_AS^2 / zeta_ASB" in claim.reason
 
 
-def test_test_data_lower_the_resonance_by_the_papers_1_1_dB(table3_claims):
+def test_test_data_with_the_nominal_sign_change_the_resonance_as_slope_squared_over_damping(
+        table3_claims):
+    # the same independent reference as the worst case, for Phi'_AS -0.160 (the nominal
+    # sign; the printed +0.160 may have lost its minus in the OCR)
+    expected = 20 * math.log10((0.160 / 0.157) ** 2 * 0.01 / 0.013)
+    claim = table3_claims['table3.test_data']
+    for axis, row in claim.values['test_nominal_sign'].items():
+        assert row['resonance_change_db'] == pytest.approx(expected, abs=0.3), axis
+
+
+def test_test_data_as_printed_lower_the_resonance_and_by_the_papers_1_1_dB_on_apm_az(
+        table3_claims):
+    # as printed (+0.160) the scaling does not hold (the drive coupling is reversed against
+    # the mode's tip translation and body coupling); the resonance still falls on every axis,
+    # and on apm_az, whose boom mode barely couples to the rest of the spacecraft, by the
+    # paper's 1.1 dB, with the paddles flexible or rigid
     claim = table3_claims['table3.test_data']
     for axis, row in claim.values['test'].items():
-        assert row['resonance_change_db'] == pytest.approx(-1.1, abs=0.5), axis
-    assert claim.agrees
+        assert row['resonance_change_db'] < 0.0, axis
+    for case in ('test', 'test_rigid_paddles'):
+        assert claim.values[case]['apm_az']['resonance_change_db'] == pytest.approx(
+            -1.1, abs=0.5), case
+
+
+def test_a_test_data_disagreement_with_the_paper_carries_its_reason(table3_claims):
+    claim = table3_claims['table3.test_data']
+    off = [a for a, row in claim.values['test'].items()
+           if abs(row['resonance_change_db'] + 1.1) > 0.5]
+    assert claim.agrees == (not off)
+    if off:
+        assert "Phi'_AS^2 / zeta_ASB" in claim.reason and 'paddles rigid' in claim.reason
 
 
 def test_every_case_keeps_the_required_margin_at_the_boom_resonance(table3_claims):

@@ -31,8 +31,12 @@ def _rows(plant_path: Path | None = None):
     from apcs_adcs.params import load_params_file
     data = load_plant_data(plant_path or DEFAULT_PLANT)
     params = load_params_file(DEFAULT_PARAMS)
-    return (data, params, table3(data, params, cases=TABLE3[:3]),
-            table3(data, params, cases=TABLE3_ONE_AT_A_TIME))
+    # the same with the paddles rigid (their flexible entries removed, their mass stays in J)
+    rigid = dict(data)
+    rigid['appendages'] = [a for a in data.get('appendages', []) if a.get('kind') != 'paddle']
+    return (data, params, table3(data, params, cases=TABLE3[:4]),
+            table3(data, params, cases=TABLE3_ONE_AT_A_TIME),
+            table3(rigid, params, cases=(TABLE3[0], TABLE3[2])))
 
 
 def run(out: Path, quick: bool = False, plant_path: Path | None = None) -> list[Claim]:
@@ -43,19 +47,22 @@ def run(out: Path, quick: bool = False, plant_path: Path | None = None) -> list[
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    data, params, rows, single = _rows(plant_path)
+    data, params, rows, single, rigid_rows = _rows(plant_path)
     plot_table3(data, params, out / 'fig12.png')
 
     def by(case, rows_=rows):
         return {r.axis: r for r in rows_ if r.case == case}
 
     nominal, worst, test = by('nominal'), by('worst case'), by('test data')
+    signed = by("test data, Phi'_AS -0.160")
+    rigid_paddles = by('test data', rigid_rows)
     axes = list(nominal)
     values = {
         'axes': axes,
         'nominal': {a: nominal[a]._asdict() for a in axes},
         'worst': {a: worst[a]._asdict() for a in axes},
         'test': {a: test[a]._asdict() for a in axes},
+        'test_nominal_sign': {a: signed[a]._asdict() for a in axes},
         'one_at_a_time': [r._asdict() for r in single],
     }
     worst_res = {a: worst[a].resonance_change_db for a in axes}
@@ -96,7 +103,21 @@ def run(out: Path, quick: bool = False, plant_path: Path | None = None) -> list[
         ours='resonance max|L - L0| ' + fmt(f'{a} {v:+.2f} dB' for a, v in test_res.items()),
         agrees=all(abs(v - PAPER_TEST_DB) <= AGREEMENT_DB for v in test_res.values()),
         tolerance=f'resonance change within {AGREEMENT_DB} dB of -1.1 dB on every drive axis',
-        values={'test': values['test']}, plots=['fig12.png'])
+        reason=(
+            "with Phi'_AS of the nominal sign (-0.160) the change is the Phi'_AS^2 / zeta_ASB "
+            'scaling, (0.160/0.157)^2 x 0.01/0.013 = 0.80, -1.95 dB: '
+            + fmt(f'{a} {signed[a].resonance_change_db:+.2f} dB' for a in axes)
+            + ". As printed (+0.160) the drive's coupling to the boom mode (Omega_AS = "
+            "I_AS Phi'_AS) is reversed against the mode's tip translation and its coupling to "
+            'the body, and the change then depends on what else moves with the boom mode: '
+            "apm_az's (rocking about y) barely couples to the rest and gives the paper's "
+            "figure; apm_el's (rocking about x, roll) mixes with the paddles' out-of-plane "
+            'bending modes, which move its change. With the paddles rigid: '
+            + fmt(f'{a} {rigid_paddles[a].resonance_change_db:+.2f} dB' for a in axes)
+            + '. The paper gives no ETS-VI loop to compare the coupling with.'),
+        values={'test': values['test'], 'test_nominal_sign': values['test_nominal_sign'],
+                'test_rigid_paddles': {a: rigid_paddles[a]._asdict() for a in axes}},
+        plots=['fig12.png'])
 
     margins = {a: worst[a].margin_db for a in axes}
     margin_claim = Claim(
