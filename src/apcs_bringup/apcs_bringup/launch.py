@@ -98,8 +98,11 @@ def only(system: System, names: list[str]) -> System:
     keep = tuple(spec for spec in system.nodes if spec.name in names or spec.name == 'recorder')
     containers = {label: tuple(n for n in members if n in names)
                   for label, members in system.containers.items()}
+    kept = {spec.name for spec in keep}
+    elsewhere = tuple(spec.name for spec in system.nodes if spec.name not in kept)
     return dataclasses.replace(system, nodes=keep,
-                               containers={k: v for k, v in containers.items() if v})
+                               containers={k: v for k, v in containers.items() if v},
+                               elsewhere=system.elsewhere + elsewhere)
 
 
 def resolve_executable(name: str) -> str:
@@ -147,8 +150,11 @@ def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> lis
             nodes.append({'name': name, 'component': spec.component,
                           'args': spec.ros_args(system.namespace, extra.get(name))})
         # DDS only while an outside reader is matched, when nothing runs outside this
-        # container and nothing in it records (the recorder reads raw DDS messages)
-        alone = set(members) == {spec.name for spec in system.nodes} and 'recorder' not in members
+        # container (another process, or another launch with --only: its nodes must get what
+        # was published before they matched, from the writers' TRANSIENT_LOCAL history) and
+        # nothing in it records (the recorder reads raw DDS messages)
+        alone = (not system.elsewhere and 'recorder' not in members
+                 and set(members) == {spec.name for spec in system.nodes})
         commands.append((label, [sys.executable, '-m', 'apcs_bringup.ros.container',
                                  json.dumps(nodes), 'matched' if alone else 'always']))
     return commands

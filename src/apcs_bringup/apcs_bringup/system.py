@@ -61,6 +61,7 @@ class System:
     containers: dict[str, tuple[str, ...]]
     path: Path
     on_node_exit: str = 'stop'
+    elsewhere: tuple[str, ...] = ()  # nodes of the system run by another launch (--only)
 
     def node(self, name: str) -> NodeSpec:
         for spec in self.nodes:

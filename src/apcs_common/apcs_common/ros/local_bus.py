@@ -7,26 +7,41 @@ register with the bus:
 
 - ``publish(msg)`` queues ``msg`` for each subscription of the same topic inside the process;
   the container's spin loop (``runner.run_nodes``) delivers queued messages, in publication
-  order, before it waits on DDS. The message object itself is shared: callbacks must not
-  modify the messages they receive (no apcs node does).
-- The message also goes out over DDS when some reader outside the process may want it: always
+  order (one queue for every topic: a message published by a callback comes after every
+  message queued before it), before it waits on DDS.
+- The message object itself is shared, and kept until it is delivered: callbacks must not
+  modify the messages they receive, and publishers must not modify a message after
+  publishing it (build a new one each time; no apcs node does either). Over DDS both would be
+  harmless, since the message is serialised at ``publish``.
+- The message also goes out over DDS when some reader outside the bus may want it: always
   with ``dds='always'`` (apcs-launch chooses it when anything runs outside the container: a
-  recorder, another process, a replacement node), and with ``dds='matched'`` only while a
-  reader other than the process's own is matched.
-- A subscription inside the process ignores DDS copies of a topic that the process publishes
-  itself (it had the message from the bus). A second publisher of such a topic in another
-  process is therefore not heard inside the container: give each topic one publisher, as the
-  lock-step contract does.
+  recorder, another process, a replacement node), and with ``dds='matched'`` only while the
+  publisher has more matched DDS readers than the topic has subscriptions on the bus. Readers
+  the bus does not deliver to count as outside readers: other processes, plain rclpy nodes in
+  this process, ``raw`` subscriptions and callbacks that take a MessageInfo (these two bypass
+  the bus and read DDS). rclpy's own subscriptions go through the node, so a TimeSource's
+  ``/clock`` subscription is on the bus like any other. A bus subscription whose QoS does not
+  match the publisher's is not matched over DDS but still counted: an outside reader of that
+  topic is then missed in 'matched' mode (apcs's publishers and subscriptions use the same
+  profiles).
+- A subscription inside the process ignores DDS copies of a topic while the process has a
+  publisher of it (it had the message from the bus). A second publisher of such a topic in
+  another process is therefore not heard inside the container: give each topic one publisher,
+  as the lock-step contract does.
 - What is published before the spin starts (while nodes are still being created) is kept,
   up to HISTORY messages per topic, and delivered to subscriptions made later, as
-  TRANSIENT_LOCAL durability would.
+  TRANSIENT_LOCAL durability would; the spin's start (``LocalBus.start``) drops it.
+- ``destroy_subscription`` takes the subscription off the bus (with what was queued for it),
+  ``destroy_publisher`` accepts the publisher ``create_publisher`` returned.
 
 Without a bus (one process per node) ``BusNode`` is rclpy's Node, unchanged.
 """
 
 from __future__ import annotations
 
-from collections import defaultdict, deque
+import functools
+import inspect
+from collections import Counter, defaultdict, deque
 from collections.abc import Callable
 
 from rclpy.node import Node
@@ -43,11 +58,16 @@ class LocalBus:
             raise ValueError(f'local bus dds mode {dds!r}, expected one of {DDS_MODES}')
         self.dds = dds
         self._subscribers: dict[str, list[Callable]] = defaultdict(list)
-        self._published: set[str] = set()
+        self._published: Counter[str] = Counter()     # topic -> live publishers in the process
         self._queue: deque = deque()
         self._history: dict[str, deque] = {}
         self.spinning = False
         self.delivered = 0
+
+    def start(self) -> None:
+        """The spin starts: what was kept for late subscriptions is dropped."""
+        self.spinning = True
+        self._history.clear()
 
     def pending(self) -> bool:
         return bool(self._queue)
@@ -62,6 +82,14 @@ class LocalBus:
             count += 1
         self.delivered += count
         return count
+
+    def _remove(self, topic: str, delivery: Callable) -> None:
+        subscribers = self._subscribers[topic]
+        if delivery in subscribers:
+            subscribers.remove(delivery)
+        kept = [item for item in self._queue if item[0] is not delivery]
+        self._queue.clear()                 # in place: dispatch() may be draining this deque
+        self._queue.extend(kept)
 
 
 class _LocalPublisher:
@@ -99,8 +127,27 @@ def current() -> LocalBus | None:
     return _bus
 
 
+def _takes_message_info(callback: Callable) -> bool:
+    """rclpy's rule: a callback that cannot take the message alone takes (msg, MessageInfo)."""
+    try:
+        inspect.signature(callback).bind(object())
+    except TypeError:
+        return True
+    except ValueError:              # no signature to inspect (a builtin): rclpy passes msg
+        return False
+    return False
+
+
 class BusNode(Node):
     """rclpy's Node, with publishers and subscriptions on the process's LocalBus if any."""
+
+    def _bus_entries(self) -> dict:
+        # created on first use: Node.__init__ makes its /parameter_events publisher (through
+        # create_publisher) before a subclass could set anything up
+        entries = self.__dict__.get('_bus_registry')
+        if entries is None:
+            entries = self.__dict__['_bus_registry'] = {}
+        return entries
 
     def create_publisher(self, msg_type, topic, qos_profile, **kwargs):
         publisher = super().create_publisher(msg_type, topic, qos_profile, **kwargs)
@@ -108,21 +155,42 @@ class BusNode(Node):
         if bus is None:
             return publisher
         name = publisher.topic_name
-        bus._published.add(name)
-        return _LocalPublisher(publisher, bus, name)
+        bus._published[name] += 1
+        local = _LocalPublisher(publisher, bus, name)
+        self._bus_entries()[publisher] = local
+        return local
+
+    def destroy_publisher(self, publisher) -> bool:
+        real = publisher._publisher if isinstance(publisher, _LocalPublisher) else publisher
+        local = self._bus_entries().pop(real, None)
+        destroyed = super().destroy_publisher(real)
+        if local is not None and destroyed:
+            local._bus._published[local._topic] -= 1
+        return destroyed
 
     def create_subscription(self, msg_type, topic, callback, qos_profile, **kwargs):
         bus = _bus
-        if bus is None or kwargs.get('raw'):
+        if bus is None or kwargs.get('raw') or _takes_message_info(callback):
             return super().create_subscription(msg_type, topic, callback, qos_profile,
                                                **kwargs)
         name = self.resolve_topic_name(topic)
-        bus._subscribers[name].append(callback)
+        delivery = functools.partial(callback)     # this subscription's own entry on the bus
+        bus._subscribers[name].append(delivery)
         for msg in bus._history.get(name, ()):     # published before this subscription
-            bus._queue.append((callback, msg))
+            bus._queue.append((delivery, msg))
         published = bus._published
 
         def from_dds(msg, name=name, callback=callback):
-            if name not in published:
+            if not published[name]:
                 callback(msg)
-        return super().create_subscription(msg_type, topic, from_dds, qos_profile, **kwargs)
+        subscription = super().create_subscription(msg_type, topic, from_dds, qos_profile,
+                                                   **kwargs)
+        self._bus_entries()[subscription] = (bus, name, delivery)
+        return subscription
+
+    def destroy_subscription(self, subscription) -> bool:
+        entry = self._bus_entries().pop(subscription, None)
+        if entry is not None:
+            bus, name, delivery = entry
+            bus._remove(name, delivery)
+        return super().destroy_subscription(subscription)

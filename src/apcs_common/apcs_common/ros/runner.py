@@ -54,7 +54,7 @@ def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = No
             while rclpy.ok() and finished() is None:
                 executor.spin_once(timeout_sec=0.2)
         else:
-            bus.spinning = True
+            bus.start()
             while rclpy.ok() and finished() is None:
                 if bus.pending():
                     bus.dispatch()
