@@ -7,6 +7,7 @@ Euler-Bernoulli analytic results and with ``frame.modal_set``.
 
 from __future__ import annotations
 
+import os
 import shutil
 from dataclasses import replace
 from pathlib import Path
@@ -15,14 +16,15 @@ import numpy as np
 import pytest
 
 from apcs_dynamics.modal import coupling_coefficients, ModalMomenta, skew
-from apcs_structures import frame
+from apcs_structures import frame, structures
 from apcs_structures.calculix import (MassProperties, import_calculix, read_dat, read_frd,
                                       read_point_masses, run_ccx, write_deck)
 from apcs_structures.errors import FEDataError, FEModelError, SolverError
 from apcs_structures.frame import Element, FrameModel, Material, PointMass, Section
 
+# skipped where ccx is missing, unless APCS_REQUIRE_CCX is set (CI): then they run and fail
 needs_ccx = pytest.mark.skipif(
-    shutil.which('ccx') is None,
+    shutil.which('ccx') is None and not os.environ.get('APCS_REQUIRE_CCX'),
     reason="ccx not installed; scripts/install-ccx installs Debian's calculix-ccx")
 
 ALUMINIUM = Material(E=70e9, G=70e9 / (2 * 1.33), rho=2700.0, name='aluminium')  # nu 0.33
@@ -288,6 +290,33 @@ def test_import_refuses_modes_whose_generalised_mass_is_not_one(job):
         import_calculix(job, origin=np.zeros(3), name='beam')
 
 
+def test_import_refuses_a_bad_generalised_mass_even_when_another_mode_has_none(job):
+    job.with_suffix('.frd').write_text(frd_text(FRD_NODES, [
+        (hz, 2.0 if m == 0 else gm, disp) for m, (hz, gm, disp) in enumerate(FRD_MODES)]))
+    text = job.with_suffix('.frd').read_text().splitlines()
+    cut = [k for k, line in enumerate(text) if line.startswith('    1PGM')][1]
+    job.with_suffix('.frd').write_text('\n'.join(text[:cut] + text[cut + 1:]) + '\n')
+    with pytest.raises(FEDataError, match=r'generalised masses \[2\.\] for modes \[1\]'):
+        import_calculix(job, origin=np.zeros(3), name='beam')
+
+
+def test_read_frd_on_a_garbled_generalised_mass_names_the_line(job):
+    path = edited(job.with_suffix('.frd'), '    1PGM            1.000000E+00',
+                  '    1PGM            1.0000x0E+00')
+    with pytest.raises(SolverError, match=r"beam\.frd:\d+: parameter record 1PGM: "
+                                          r"'1.0000x0E\+00' is not a number"):
+        read_frd(path)
+
+
+@pytest.mark.parametrize('damping, message', [
+    (-0.01, r'damping \[-0\.01 -0\.01\], expected ratios in \[0, 1\)'),
+    ([0.01, 0.02, 0.03], r'damping \[0\.01, 0\.02, 0\.03\], expected one ratio or one per '
+                         r'mode of the \.dat \(2\)')])
+def test_import_refuses_damping_that_is_no_ratio_per_mode(job, damping, message):
+    with pytest.raises(FEDataError, match=message):
+        import_calculix(job, origin=np.zeros(3), name='beam', damping=damping)
+
+
 def test_import_refuses_participation_beyond_the_total_effective_mass(job):
     edited(job.with_suffix('.dat'), '0.9753872E+00   0.1494038E-13',
            '0.1753872E+01   0.1494038E-13')
@@ -391,6 +420,16 @@ def run(model: FrameModel, count: int, directory: Path, **options) -> Path:
     return deck
 
 
+def assert_momenta_close(ccx, ours, relative: float) -> None:
+    """P and H of each mode (sign matched on both together) within ``relative`` of the
+    norm of ours."""
+    for k in range(ours.mode_count):
+        sign = np.sign(np.concatenate([ccx.P[:, k], ccx.H[:, k]])
+                       @ np.concatenate([ours.P[:, k], ours.H[:, k]]))
+        for mine, theirs in ((ccx.P[:, k], ours.P[:, k]), (ccx.H[:, k], ours.H[:, k])):
+            assert np.linalg.norm(sign * mine - theirs) <= relative * np.linalg.norm(theirs), k
+
+
 def match_modes(reference, other: np.ndarray) -> np.ndarray:
     """Index into ``other`` of the mode nearest in frequency to each reference mode."""
     return np.array([int(np.argmin(np.abs(other - w))) for w in reference])
@@ -469,11 +508,7 @@ def test_the_l_frame_with_an_asymmetric_section_and_a_tip_mass_agrees_with_the_f
     # H within 0.34 % of each mode's norm, shapes within 0.15 % of the largest; ccx's
     # bricks are a little stiffer (Poisson restraint at the clamp and the corner knot)
     np.testing.assert_allclose(ccx.frequencies, ours.frequencies, rtol=1e-2)
-    for k in range(count):
-        sign = np.sign(np.concatenate([ccx.P[:, k], ccx.H[:, k]])
-                       @ np.concatenate([ours.P[:, k], ours.H[:, k]]))
-        for mine, theirs in ((ccx.P[:, k], ours.P[:, k]), (ccx.H[:, k], ours.H[:, k])):
-            assert np.linalg.norm(sign * mine - theirs) <= 2e-2 * np.linalg.norm(theirs), k
+    assert_momenta_close(ccx, ours, 2e-2)
     assert ccx.mass == pytest.approx(ours.mass, rel=1e-9)
     np.testing.assert_allclose(ccx.center_of_mass, ours.center_of_mass, atol=1e-9)
     np.testing.assert_allclose(ccx.inertia, ours.inertia, atol=1e-7)
@@ -563,19 +598,13 @@ def test_the_two_point_reflector_model_agrees_with_ccx(tmp_path):
     clamped hinges, the shell mass lumped on the dish nodes) against ccx: measured
     (4 B32R per frame element, 8 modes, 2.7 to 43 Hz) frequencies within 0.62 % (ccx
     stiffer), P within 0.83 %, H within 0.69 % of each mode's norm, ccx run 0.4 s."""
-    structures = pytest.importorskip('apcs_structures.structures',
-                                     reason='structures.py (reflector model) not here yet')
     built = structures.reflector()
     count = 8
     deck = run(built.model, count, tmp_path)
     ccx = import_calculix(deck, origin=built.origin, name='reflector')
     ours = frame.modal_set(built.model, count, origin=built.origin, rotary_inertia=True)
     np.testing.assert_allclose(ccx.frequencies, ours.frequencies, rtol=1e-2)
-    for k in range(count):
-        sign = np.sign(np.concatenate([ccx.P[:, k], ccx.H[:, k]])
-                       @ np.concatenate([ours.P[:, k], ours.H[:, k]]))
-        for mine, theirs in ((ccx.P[:, k], ours.P[:, k]), (ccx.H[:, k], ours.H[:, k])):
-            assert np.linalg.norm(sign * mine - theirs) <= 2e-2 * np.linalg.norm(theirs), k
+    assert_momenta_close(ccx, ours, 2e-2)
     assert ccx.mass == pytest.approx(ours.mass, rel=1e-3)
     np.testing.assert_allclose(ccx.inertia, ours.inertia, rtol=0,
                                atol=1e-3 * np.abs(ours.inertia).max())

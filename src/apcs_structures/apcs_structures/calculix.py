@@ -41,7 +41,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from apcs_dynamics.modal import skew
+from apcs_dynamics.modal import ModalMomenta, shift_origin
 
 from .ccx_files import (DatResults, FrdResults, MassTotals, read_dat, read_frd,
                         read_point_masses)
@@ -361,13 +361,16 @@ def _check_normalisation(job: Path, frd: FrdResults | None, where: str,
                 raise FEDataError(f'{where}: {log} reports U^T M U {bad[:5]} (mode, value); '
                                   'expected 1: modes not mass-normalised')
             checked.append(f'{log.name}: U^T M U = 1 for {len(values)} modes')
-    if frd is not None and np.all(np.isfinite(frd.generalized_mass)):
-        bad = np.flatnonzero(np.abs(frd.generalized_mass - 1.0) > tolerance)
+    if frd is not None:
+        given = np.isfinite(frd.generalized_mass)     # a mode without 1PGM: nothing to check
+        bad = np.flatnonzero(given & (np.abs(frd.generalized_mass - 1.0) > tolerance))
         if bad.size:
             raise FEDataError(
                 f'{where}: .frd generalised masses {frd.generalized_mass[bad][:5]} for modes '
                 f'{frd.modes[bad][:5]}; expected 1: modes not mass-normalised')
-        checked.append(f'.frd: generalised mass 1 for {frd.modes.size} modes')
+        if given.any():
+            missing = '' if given.all() else f' ({int((~given).sum())} modes without 1PGM)'
+            checked.append(f'.frd: generalised mass 1 for {int(given.sum())} modes{missing}')
     return checked
 
 
@@ -472,7 +475,7 @@ def import_calculix(job: Path, origin, name: str, damping=0.0,
     origin = np.asarray(origin, dtype=float)
     if origin.shape != (3,):
         raise FEDataError(f'{where}: origin has shape {origin.shape}, expected (3,)')
-    H = H0 - skew(origin) @ P
+    H = shift_origin(ModalMomenta(P, H0), origin).H      # Eq. 17 from the global origin
     if mass is None:
         deck = job.with_suffix('.inp')
         points = read_point_masses(deck) if deck.is_file() else []
@@ -489,7 +492,11 @@ def import_calculix(job: Path, origin, name: str, damping=0.0,
                 'count DOFs that are no rigid motion (ccx 2.20 does so for B31/C3D8I '
                 'incompatible modes; use B32R or C3D20R elements)')
         checked.append('total effective mass within the mass')
-    damping = np.broadcast_to(np.asarray(damping, dtype=float), (count,))[keep].copy()
+    try:
+        damping = np.broadcast_to(np.asarray(damping, dtype=float), (count,))[keep].copy()
+    except ValueError:
+        raise FEDataError(f'{where}: damping {damping!r}, expected one ratio or one per mode '
+                          f'of the .dat ({count})') from None
     extra = {'eigenvalues': dat.eigenvalues[keep],
              'participation_global_origin': dat.participation[keep],
              'dropped_rigid_modes': dropped, 'checks': checked}

@@ -293,11 +293,14 @@ def read_frd(path: Path) -> FrdResults:
                 raise block_end_error(first, 'element')
         elif line.startswith('    1P'):
             parts = line[6:].split()
-            if parts:
-                try:
-                    params[parts[0]] = float(parts[1]) if len(parts) > 1 else float('nan')
-                except ValueError:
-                    pass
+            # the parameters read: MODE (mode number) and GM (generalised mass, which the
+            # import checks); ccx also writes STEP, GK, HID, SUBC, AX, ..., not needed here
+            if parts and parts[0] in ('MODE', 'GM'):
+                if len(parts) < 2:
+                    raise SolverError(f'{path}:{k + 1}: parameter record 1P{parts[0]} has no '
+                                      'value')
+                params[parts[0]] = _number(parts[1], f'{path}:{k + 1}',
+                                           f'parameter record 1P{parts[0]}')
         elif head == '  100C':
             first = k
             where = f'{path}:{k + 1}'

@@ -9,8 +9,8 @@
 ``import-*`` print (or write) a plant-file ``appendages`` entry (docs/PLANT_FILE.md) whose P
 and H are computed by the import about the origin named with ``--origin`` (FE coordinates);
 ``--body-origin`` and ``--dcm`` place that origin and the FE axes in the body frame (R and
-C_A^S of Eq. 16; default: the FE coordinates are the body's). Every value's ``source`` names
-the file it came from. ``export-flex42`` writes a 42 Flex file of one appendage of a plant
+C_A^S of Eq. 16; default: C = identity, and R = C times ``--origin``, i.e. the FE origin at
+the body origin). Every value's ``source`` names the file it came from. ``export-flex42`` writes a 42 Flex file of one appendage of a plant
 file (Pf = Omega_AT, Hf = Omega_AR about the body origin; use REFPT_JOINT in 42).
 
 Bad input exits with status 2 and one line that names the file, the value and what was
@@ -51,6 +51,21 @@ def _dcm(values) -> np.ndarray:
     return dcm
 
 
+def _body_origin(args, origin: np.ndarray, dcm: np.ndarray) -> np.ndarray:
+    """R of Eq. 16: --body-origin, else O_A seen from an FE origin at the body origin."""
+    if args.body_origin is None:
+        return dcm @ origin
+    return _vector(args.body_origin, '--body-origin', 3)
+
+
+def _load_matrix(path: Path) -> np.ndarray:
+    try:
+        return np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError) as exc:
+        raise ParameterError(f'--node-mass-matrix {path}: cannot read a .npy array ({exc})') \
+            from None
+
+
 def appendage_yaml(modal_set: ModalSet, kind: str, origin_B, dcm_BA, source: str) -> str:
     entry = modal_set.appendage_mapping(modal_set.name, kind, origin_B, dcm_BA, source)
     text = yaml.safe_dump({'appendages': [entry]}, sort_keys=False, width=99)
@@ -72,8 +87,7 @@ def import_ccx(args) -> int:
     origin = _vector(args.origin, '--origin', 3)
     dcm = _dcm(args.dcm)
     modal = import_calculix(args.job, origin, args.name, damping=args.damping)
-    body_origin = origin if args.body_origin is None else _vector(args.body_origin,
-                                                                  '--body-origin', 3)
+    body_origin = _body_origin(args, origin, dcm)
     _emit(appendage_yaml(modal, args.kind, body_origin, dcm,
                          f'CalculiX job {args.job} (apcs-fe import-ccx)'), args.out)
     return 0
@@ -85,7 +99,7 @@ def import_flex42(args) -> int:
     nodes = read_nodes42(args.nodes) if args.nodes else None
     model = read_flex42(args.flex, node_count=None if nodes is None else
                         nodes.positions_B.shape[0])
-    mass_matrix = np.load(args.node_mass_matrix) if args.node_mass_matrix else None
+    mass_matrix = _load_matrix(args.node_mass_matrix) if args.node_mass_matrix else None
     dcm = _dcm(args.dcm)
     # a plant-file appendage entry holds the mass alone (the whole spacecraft's inertia is in
     # the body section): the centre of mass defaults to O_A and the inertia to zero
@@ -101,8 +115,7 @@ def import_flex42(args) -> int:
     if args.damping is not None:
         from dataclasses import replace
         modal = replace(modal, damping=np.full(modal.mode_count, args.damping))
-    body_origin = origin if args.body_origin is None else _vector(args.body_origin,
-                                                                  '--body-origin', 3)
+    body_origin = _body_origin(args, origin, dcm)
     _emit(appendage_yaml(modal, args.kind, body_origin, dcm,
                          f'NASA 42 Flex file {args.flex} (apcs-fe import-flex42)'), args.out)
     return 0
@@ -141,7 +154,8 @@ def parser() -> argparse.ArgumentParser:
         p.add_argument('--name', required=True, help='appendage name')
         p.add_argument('--kind', choices=KINDS, default='generic')
         p.add_argument('--body-origin', nargs=3, type=float, metavar=('X', 'Y', 'Z'),
-                       help='R: O_A in the body frame [m] (default: --origin)')
+                       help='R: O_A in the body frame [m] (default: --dcm times --origin, '
+                            'the FE origin at the body origin)')
         p.add_argument('--dcm', nargs=9, type=float,
                        help='C_A^S, FE axes to body axes, row by row (default: identity)')
         p.add_argument('--out', type=Path, help='write here instead of standard output')

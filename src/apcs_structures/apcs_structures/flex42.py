@@ -31,7 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from apcs_dynamics.modal import (ModalMomenta, coupling_coefficients, modal_momenta,
-                                 rigid_mass_properties, skew)
+                                 rigid_mass_properties, shift_origin, skew)
 
 from .errors import FEDataError
 from .modalset import ModalSet
@@ -641,7 +641,9 @@ def flex42_to_modal_set(model: Flex42Model, origin, name: str, *, mass: float | 
         tolerance: relative tolerance of the modal-mass and P/H consistency checks.
     """
     where = model.source or f'flex model {name!r}'
-    origin = np.asarray(origin, dtype=float).reshape(3)
+    origin = np.asarray(origin, dtype=float)
+    if origin.shape != (3,) or not np.all(np.isfinite(origin)):
+        raise FEDataError(f'{where}: origin {origin.tolist()}, expected a finite 3-vector [m]')
     modes = model.normal_modes()
     transform = modes.transform
     positions = _node_positions(model, nodes, where)
@@ -658,8 +660,8 @@ def flex42_to_modal_set(model: Flex42Model, origin, name: str, *, mass: float | 
                                       node_mass_matrix, positions, origin, where, tolerance)
         momenta = ModalMomenta(momenta.P @ transform, momenta.H @ transform)
     if not zero:
-        from_file = ModalMomenta(model.Pf @ transform,
-                                 (model.Hf - skew(origin) @ model.Pf) @ transform)
+        about = shift_origin(ModalMomenta(model.Pf, model.Hf), origin)   # Eq. 17
+        from_file = ModalMomenta(about.P @ transform, about.H @ transform)
         if momenta is not None:
             for label, a, b in (('P', momenta.P, from_file.P), ('H', momenta.H, from_file.H)):
                 scale = max(np.max(np.abs(b)), 1e-300)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from apcs_dynamics.modal import skew
+from apcs_dynamics.modal import ModalMomenta, shift_origin, skew
 
 from .errors import FEDataError
 
@@ -67,6 +67,11 @@ class ModalSet:
                 'modes)')
         if not (np.isfinite(self.mass) and self.mass > 0.0):
             raise FEDataError(f'{where}: mass {self.mass!r} kg, expected > 0')
+        zeta = np.asarray(self.damping, dtype=float)
+        if np.any(zeta < 0.0) or np.any(zeta >= 1.0):
+            raise FEDataError(
+                f'{where}: damping {np.array2string(zeta, precision=4)}, expected ratios in '
+                '[0, 1) (the plant file\'s range)')
 
     @property
     def mode_count(self) -> int:
@@ -81,8 +86,8 @@ class ModalSet:
         # inertia about the centre of mass, then back out to the new origin
         i_cm = self.inertia + self.mass * skew(c_rel_old) @ skew(c_rel_old)
         inertia = i_cm - self.mass * skew(c_rel_new) @ skew(c_rel_new)
-        return replace(self, H=self.H - skew(offset) @ self.P, origin=origin,
-                       inertia=inertia)
+        moved = shift_origin(ModalMomenta(self.P, self.H), offset)
+        return replace(self, H=moved.H, origin=origin, inertia=inertia)
 
     def select(self, modes) -> 'ModalSet':
         """A subset of the modes, by index."""
