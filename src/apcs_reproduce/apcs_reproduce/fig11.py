@@ -14,10 +14,11 @@ at the ADCS period: the closed-loop simulation of ``apcs_adcs.simulation`` with 
 modal coordinates kept. The torque pulse is applied about each body axis in turn.
 
 Independent references checked by the claims:
-- quasi-static limit: for a stiff reflector the modes follow the body's angular acceleration,
-  xi_k = -Omega_AR,k^T alpha / w_k^2, so the deviation falls as 1/s (slope -1 on the log-log
-  plot); at high rigidity the simulated peak must approach the quasi-static peak computed from
-  the same run's body acceleration;
+- quasi-static limit: for a stiff reflector the modes follow the body's accelerations (the
+  modal row of Eq. 13 without xi'' and xi'), xi_k = -(Omega_AR,k^T alpha + Omega_AT,k^T a) / w_k^2
+  with alpha the angular and a the linear acceleration of the body origin, so the deviation
+  falls as 1/s (slope -1 on the log-log plot); at high rigidity the simulated peak must
+  approach the quasi-static peak computed from the same run's body accelerations;
 - the distributed run: the default ETS-VI scenario through the real nodes and topics (sensors,
   real ACS and ADCS), recorded and analysed (``apcs-analyze --plant``), gives the nominal point.
 """
@@ -34,15 +35,15 @@ from pathlib import Path
 import numpy as np
 
 from .claim import Claim
+from .distributed import CONFIG, launch
 
 REFLECTOR = 'main_reflector'
 TORQUE_NM = 1.0
 DURATION_S = 0.4
 BUDGET_DEG = 0.001               # MODEL.md section 4: main reflectors' share < 0.001 deg
 FAR_BELOW = 0.5                  # "far below": at most half the budget at nominal rigidity
-REPO = Path(__file__).resolve().parents[3]
-PLANT = REPO / 'ros2_ws' / 'config' / 'plants' / 'ets6.yaml'
-SYSTEM = REPO / 'ros2_ws' / 'config' / 'systems' / 'ets6.yaml'
+PLANT = CONFIG / 'plants' / 'ets6.yaml'
+SYSTEM = CONFIG / 'systems' / 'ets6.yaml'
 
 
 def scaled_plant_data(data: dict, scale: float, name: str = REFLECTOR) -> dict:
@@ -63,7 +64,7 @@ def pulse_response(data: dict, axis: int, duration: float = 6.0, start: float = 
     DURATION_S about body ``axis`` from ``start``; the plant is integrated (exact ZOH) and
     sampled at T / ``substeps`` so that stiff reflectors' modes are resolved. Returns time [s],
     K_V xi [rad] (n, 2), body angular acceleration [rad/s^2] (n, 3) and the quasi-static
-    K_V xi [rad] (n, 2)."""
+    K_V xi [rad] (n, 2) from the angular and linear accelerations."""
     from apcs_adcs.controller import AdcsController
     from apcs_adcs.design import DEFAULT_PARAMS, plant_from_data
     from apcs_adcs.loop import AcsPd
@@ -87,8 +88,9 @@ def pulse_response(data: dict, axis: int, duration: float = 6.0, start: float = 
                    + [out.index(f'theta_AS.{a}') for a in AXES]]
     C_xi = lin.C[out.groups[f'xi.{REFLECTOR}'][0]]
     C_omega = lin.C[body[3:]]
+    C_v = lin.C[[out.index(f'v.{a}') for a in 'xyz']]
     app = next(a for a in plant.params.appendages if a.name == REFLECTOR)
-    _, omega_ar = coupling_coefficients(app.momenta, app.dcm_BA, app.origin_B)   # Eq. 16
+    omega_at, omega_ar = coupling_coefficients(app.momenta, app.dcm_BA, app.origin_B)  # Eq. 16
     ticks = int(round(duration / T))
     on = (int(round(start / h)), int(round((start + DURATION_S) / h)))
     controller = AdcsController(params)
@@ -96,19 +98,21 @@ def pulse_response(data: dict, axis: int, duration: float = 6.0, start: float = 
     samples = ticks * substeps + 1
     xi = np.zeros((samples, C_xi.shape[0]))
     omega = np.zeros((samples, 3))
+    v = np.zeros((samples, 3))
     n = 0
     for _ in range(ticks):
         y = C_meas @ x
         drive_torque = Gamma[:, drive] @ controller.step(y[:2], y[2:], np.zeros(2))
         for _ in range(substeps):
-            xi[n], omega[n] = C_xi @ x, C_omega @ x
+            xi[n], omega[n], v[n] = C_xi @ x, C_omega @ x, C_v @ x
             x = Phi @ x + drive_torque
             if on[0] <= n < on[1]:
                 x = x + Gamma[:, dist] * TORQUE_NM
             n += 1
-    xi[n], omega[n] = C_xi @ x, C_omega @ x
+    xi[n], omega[n], v[n] = C_xi @ x, C_omega @ x, C_v @ x
     alpha = np.gradient(omega, h, axis=0)
-    quasi_xi = -(alpha @ omega_ar) / app.omega ** 2
+    accel = np.gradient(v, h, axis=0)
+    quasi_xi = -(alpha @ omega_ar + accel @ omega_at) / app.omega ** 2
     return {'time': np.arange(samples) * h, 'deviation': xi @ app.beam_sensitivity.T,
             'alpha': alpha, 'quasi_static': quasi_xi @ app.beam_sensitivity.T}
 
@@ -136,24 +140,18 @@ def sweep(scales, axes=(0, 1, 2), plant: Path = PLANT) -> dict:
 
 def distributed_share(duration: float = 14.0, domain_id: int | None = None) -> float:
     """The main reflector's share of the pointing error [deg] in the default ETS-VI scenario
-    run through the real nodes (apcs-launch, recorded), from ``apcs-analyze --plant``.
-    Without ``domain_id`` apcs-launch picks its own ROS_DOMAIN_ID."""
+    run through the real nodes (apcs-launch, recorded; stopped with every node on a timeout),
+    from ``apcs-analyze --plant``. Without ``domain_id`` apcs-launch picks its own
+    ROS_DOMAIN_ID."""
     import json
     bindir = Path(sys.executable).parent
     with tempfile.TemporaryDirectory(prefix='apcs-fig11-') as tmp:
         bag = Path(tmp) / 'bag'
-        run = subprocess.run([str(bindir / 'apcs-launch'), str(SYSTEM), '--duration',
-                              str(duration), '--record', str(bag)]
-                             + ([] if domain_id is None else ['--domain-id', str(domain_id)]),
-                             capture_output=True, text=True, timeout=600,
-                             stdin=subprocess.DEVNULL)
-        if run.returncode != 0:
-            raise RuntimeError(f'apcs-launch {SYSTEM.name} failed ({run.returncode}): '
-                               f'{(run.stdout + run.stderr)[-2000:]}')
+        launch(SYSTEM, duration, bag, domain_id, timeout=600.0)
         analysis = Path(tmp) / 'analysis'
         run = subprocess.run([str(bindir / 'apcs-analyze'), str(bag), '--out', str(analysis),
                               '--plant', str(PLANT)], capture_output=True, text=True,
-                             timeout=600)
+                             timeout=600, stdin=subprocess.DEVNULL)
         if run.returncode != 0:
             raise RuntimeError(f'apcs-analyze failed ({run.returncode}): '
                                f'{(run.stdout + run.stderr)[-2000:]}')
@@ -189,14 +187,14 @@ def plot(result: dict, path: Path, distributed: float | None) -> None:
     plt.close(figure)
 
 
-def run(out: Path, quick: bool = False) -> list[Claim]:
+def run(out: Path, quick: bool = False, domain_id: int | None = None) -> list[Claim]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     scales = np.logspace(-2, 2, 5 if quick else 17)
     if not np.any(np.isclose(scales, 1.0)):
         scales = np.sort(np.append(scales, 1.0))
     result = sweep(scales)
-    distributed = distributed_share(14.0)
+    distributed = distributed_share(14.0, domain_id)
     plot(result, out / 'fig11.png', distributed)
     s = np.asarray(result['scales'])
     peaks = np.asarray(result['peak_deg'])
@@ -232,8 +230,8 @@ def run(out: Path, quick: bool = False) -> list[Claim]:
                     + ', '.join(f'{v:.2f}' for v in quasi_ratio)),
               agrees=all(abs(v + 1.0) < 0.1 for v in slopes)
               and all(0.5 <= v <= 2.05 for v in quasi_ratio),
-              tolerance='slope -1 +- 0.1 (quasi-static: xi = -Omega_AR^T alpha / w^2 falls as '
-                        '1/s) and, at the stiffest point, a peak between 0.5 and 2.05 times the '
+              tolerance='slope -1 +- 0.1 (quasi-static: xi = -(Omega_AR^T alpha + Omega_AT^T a) '
+                        '/ w^2 falls as 1/s) and, at the stiffest point, a peak between 0.5 and 2.05 times the '
                         'quasi-static peak (2: the overshoot of a suddenly applied load on an '
                         'undamped mode; the modes peak at different times)',
               values={'stiff_slopes': slopes, 'quasi_static_ratio': quasi_ratio},

@@ -360,5 +360,8 @@ def run(out: Path, quick: bool = False, domain_id: int | None = None) -> list[Cl
               agrees=stable and abs(sigma_error) <= 0.05,
               tolerance='every closed-loop pole inside the unit circle and the measured decay '
                         'within 5 % of the boom pole\'s',
-              reason='' if stable else 'unstable', values=values, plots=['fig9.png']),
+              reason=('' if stable and abs(sigma_error) <= 0.05 else
+                      'unstable' if not stable else
+                      'the measured decay departs from the closed-loop boom pole\'s'),
+              values=values, plots=['fig9.png']),
     ]
