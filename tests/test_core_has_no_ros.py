@@ -41,9 +41,15 @@ class RosImport(NamedTuple):
 
 
 def is_forbidden(module: str) -> bool:
-    """Whether importing the dotted ``module`` brings in ROS (rclpy, rosidl*, a message pkg)."""
-    top = module.split('.')[0]
-    return top in FORBIDDEN_MODULES or top.startswith(FORBIDDEN_PREFIXES)
+    """Whether importing the dotted ``module`` brings in ROS (rclpy, rosidl*, a message pkg,
+    or an apcs package's ``ros`` subpackage, absolute or relative: ``apcs_common.ros.qos``,
+    ``.ros.node``)."""
+    if module.startswith('.'):
+        return module.lstrip('.').split('.')[0] == ROS_FOLDER
+    parts = module.split('.')
+    top = parts[0]
+    return (top in FORBIDDEN_MODULES or top.startswith(FORBIDDEN_PREFIXES)
+            or (top.startswith('apcs_') and ROS_FOLDER in parts[1:]))
 
 
 def _imported_modules(tree: ast.AST):
@@ -55,6 +61,13 @@ def _imported_modules(tree: ast.AST):
         elif isinstance(node, ast.ImportFrom):
             if node.level == 0 and node.module:
                 yield node.lineno, node.module
+            elif node.level > 0:
+                dots = '.' * node.level
+                if node.module:
+                    yield node.lineno, dots + node.module
+                else:                       # from . import ros
+                    for alias in node.names:
+                        yield node.lineno, dots + alias.name
         elif isinstance(node, ast.Call) and node.args:
             func = node.func
             name = func.attr if isinstance(func, ast.Attribute) else getattr(func, 'id', None)
@@ -144,6 +157,23 @@ def test_the_checker_accepts_core_imports_and_similar_names():
     assert find_ros_imports(source, 'clean.py') == []
 
 
+def test_the_checker_reports_imports_of_an_apcs_ros_subpackage():
+    source = '\n'.join([
+        'from apcs_common.ros.qos import LOCKSTEP_QOS',
+        'from .ros import node',
+        'from . import ros',
+        'import apcs_dynamics.ros.node',
+        'from ..ros.convert import x',
+        'from .rosy import fine',
+        'from apcs_common.rostering import fine_too',
+        'from . import errors',
+    ])
+    found = find_ros_imports(source, 'core.py')
+    assert [(f.line, f.module) for f in found] == [
+        (1, 'apcs_common.ros.qos'), (2, '.ros'), (3, '.ros'), (4, 'apcs_dynamics.ros.node'),
+        (5, '..ros.convert')]
+
+
 def test_a_file_that_does_not_parse_is_reported():
     found = find_ros_imports('def broken(:\n', 'broken.py')
     assert [(f.path, f.module) for f in found] == [('broken.py', '<syntax error>')]
@@ -153,7 +183,12 @@ def test_at_least_one_core_module_of_each_package_was_scanned():
     modules = core_modules()
     assert modules, f'no core module found under {SRC}'
     scanned_packages = {path.relative_to(SRC).parts[0] for path in modules}
-    assert scanned_packages >= {'apcs_dynamics', 'apcs_acs', 'apcs_adcs', 'apcs_sensors'}
+    # every package found, and by name those that must be there (a package whose folder
+    # layout stopped matching src/<package>/<package>/__init__.py would drop out silently)
+    assert scanned_packages == {path.relative_to(SRC).parts[0] for path in package_dirs()}
+    assert scanned_packages >= {'apcs_dynamics', 'apcs_acs', 'apcs_adcs', 'apcs_sensors',
+                                'apcs_common', 'apcs_bringup', 'apcs_bags', 'apcs_structures',
+                                'apcs_reproduce'}
 
 
 def test_modules_inside_a_ros_folder_are_skipped_and_all_others_scanned(tmp_path):
