@@ -11,9 +11,12 @@
     period: 0.1
     # Rigid-body PID per axis: kp = J wn^2, kd = 2 zeta J wn, ki = kp wn / 10 with
     # wn = 0.045 rad/s (0.0072 Hz), zeta = 0.8 and J the whole spacecraft's axis inertia in
-    # ets6.yaml (17574.5, 3214.458, 18052.12 kg m^2). Gain crossover 0.075 rad/s (0.012 Hz):
-    # coarse pointing of a 2 t spacecraft (0.01-0.03 Hz), a decade and more below the paddle
-    # bending modes that the roll and yaw loops see (1.0-1.93 rad/s free-free over the day).
+    # ets6.yaml when designed (17574.5, 3214.458, 18052.12 kg m^2); the ets6.yaml derived
+    # from the FE paddles and reflector has 17600.6, 3211.4, 18078.2 kg m^2 (within 0.15 %),
+    # kept without retuning: the margins in the README are those of the current file.
+    # Gain crossover 0.075 rad/s (0.012 Hz): coarse pointing of a 2 t spacecraft
+    # (0.01-0.03 Hz), a decade and more below the paddle bending modes that the roll and yaw
+    # loops see (1.0-1.7 rad/s free-free over the day).
     # [N m/rad]
     kp: [35.58836, 6.509277, 36.55554]
     # [N m s/rad], on the gyro rate
@@ -27,11 +30,11 @@
     torque_limit: [0.2, 0.2, 0.2]
     # [rad/s], [1]: second-order roll-off low-pass w^2 / (s^2 + 2 zeta w s + w^2) (Tustin,
     # prewarped at w) on the PID output. 0.25 rad/s (0.04 Hz) is 3.3 times the crossover and
-    # 4 to 8 times below the paddle modes it must attenuate (by 24 to 35 dB), so that every
+    # 4 to 7 times below the paddle modes it must attenuate (by 24 to 33 dB), so that every
     # flexible mode stays 12 dB or more below 0 dB in the loop at every solar array drive angle
     # (gain stabilisation: the drive's daily rotation moves the paddle bending modes between
-    # roll and yaw and between 1.0 and 1.93 rad/s; the loop gain at a mode grows about 3 dB per
-    # -10 % of its frequency: 6.8 dB are left with all paddle frequencies 20 % low).
+    # roll and yaw and between 1.0 and 1.7 rad/s; the loop gain at a mode grows about 3 dB per
+    # -10 % of its frequency: 6.5 dB are left with all paddle frequencies 20 % low).
     # zeta 0.7: flat pass band, about 25 deg of lag at the crossover.
     rolloff_frequency: [0.25, 0.25, 0.25]
     rolloff_damping: [0.7, 0.7, 0.7]
