@@ -20,7 +20,7 @@ _counter = itertools.count()
 
 def domain_id() -> int:
     """A ROS_DOMAIN_ID for one run of this test process (30..99; apcs-launch's own default
-    range is 150..229 and the package tests use 100..149 and 200..230)."""
+    range is 150..199 and the package tests use 100..149 and 200..230)."""
     return 30 + (os.getpid() * 7 + next(_counter)) % 70
 
 

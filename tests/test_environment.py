@@ -65,8 +65,9 @@ rclpy.try_shutdown()
 
 
 def private_domain_id() -> int:
-    """A ROS_DOMAIN_ID in 100-200 from this test process's pid, apart from other runs."""
-    return 100 + os.getpid() % 101
+    """A ROS_DOMAIN_ID in 100-149 from this test process's pid, apart from other runs
+    (apcs-launch picks 150..199)."""
+    return 100 + os.getpid() % 50
 
 
 def scripts_environment() -> dict[str, str]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 
 import numpy as np
@@ -53,7 +54,7 @@ def test_a_42_export_imported_back_gives_an_appendage_with_the_same_coupling(tmp
     np.testing.assert_allclose(imported.zeta, original.zeta, rtol=1e-12)
 
 
-@pytest.mark.skipif(shutil.which('ccx') is None,
+@pytest.mark.skipif(shutil.which('ccx') is None and not os.environ.get('APCS_REQUIRE_CCX'),
                     reason="ccx not installed; scripts/install-ccx installs Debian's "
                            'calculix-ccx')
 def test_a_calculix_job_becomes_a_plant_appendage_with_its_coupling_about_the_named_origin(

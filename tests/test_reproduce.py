@@ -11,6 +11,7 @@ import pytest
 
 from apcs_reproduce import cli, fig12
 from apcs_reproduce.claim import Claim
+from launching import domain_id
 
 
 @pytest.fixture(scope='module')
@@ -135,7 +136,8 @@ def test_rigidity_scaling_scales_reflector_frequencies_by_its_square_root_alone(
 @pytest.fixture(scope='module')
 def fig11_claims(tmp_path_factory):
     from apcs_reproduce import fig11
-    return {c.id: c for c in fig11.run(tmp_path_factory.mktemp('fig11'), quick=True)}
+    return {c.id: c for c in fig11.run(tmp_path_factory.mktemp('fig11'), quick=True,
+                                       domain_id=domain_id())}
 
 
 def test_reflector_deviation_at_nominal_rigidity_is_far_below_the_budget(fig11_claims):

@@ -36,7 +36,7 @@ from apcs_sensors.params import params_from_values  # noqa: E402
 from launching import NodeProcess  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-DOMAIN_ID = 100 + os.getpid() % 100
+DOMAIN_ID = 100 + os.getpid() % 50    # 100..149: apart from apcs-launch (150..199)
 MS = 1_000_000
 N_TICKS = 50                      # ticks 0 .. 0.5 s on the 10 ms grid
 START_TIMEOUT_S = 20.0            # process start and discovery

@@ -120,8 +120,9 @@ def resolve_executable(name: str) -> str:
 
 
 def choose_domain_id() -> int:
-    """A domain id for this run: 150..229 from the process id (concurrent runs differ)."""
-    return 150 + os.getpid() % 80
+    """A domain id for this run: 150..199 from the process id (concurrent runs differ; the
+    tests use 30..149 and 200..230)."""
+    return 150 + os.getpid() % 50
 
 
 def containers_of(system: System, compose: bool) -> dict[str, tuple[str, ...]]:
