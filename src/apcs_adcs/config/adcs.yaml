@@ -8,7 +8,7 @@
 /**:
   ros__parameters:
     # [s] one torque per tick n T (100 Hz): a multiple of the dynamics step (1 ms). The boom
-    # resonances (6.2, 7.8 rad/s) are 50 times below the Nyquist frequency pi/T = 314 rad/s.
+    # resonances (6.2, 7.9 rad/s) are 40 times below the Nyquist frequency pi/T = 314 rad/s.
     period: 0.01
     # [1] K_B row-major [bx_az, bx_el, by_az, by_el]: beam angles x, y per drive angle.
     # Source: ets6.yaml subreflector.drive_ratio (K_B = 0.3502: apm_az turns the beam about
