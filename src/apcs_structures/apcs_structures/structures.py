@@ -157,8 +157,9 @@ def paddle(frequencies_hz: tuple[float, float, float] | None = PADDLE_TARGETS_HZ
             spine's Iy, Iz, J are scaled until the first mode of each family is within
             ``tolerance`` (relative) of its target. None: use ``spine`` as given.
         spine: the spine section (start of the tuning), default: Iy, Iz, J from the
-            equivalent-beam stiffnesses of tools/derive_ets6_plant.py (EI_out 1.23e4 N m^2,
-            EI_in 4.23e5 N m^2, GJ 1.67e3 N m^2 in CFRP), area 4e-4 m^2.
+            equivalent-beam stiffnesses of the earlier lumped model of
+            tools/derive_ets6_plant.py (EI_out 1.23e4 N m^2, EI_in 4.23e5 N m^2,
+            GJ 1.67e3 N m^2 in CFRP), area 4e-4 m^2.
 
     Returns:
         Structure; ``parameters`` holds the tuned spine (Iy, Iz, J), the frequencies found
@@ -518,8 +519,9 @@ def reflector(**geometry) -> Structure:
 
     With the defaults: 69 nodes, 31.7 kg, first modes 2.69, 4.66, 10.7, 13.9, 20.0 Hz (the
     dish swinging and twisting on its arms, then dish bending), against the 2.5 / 3.2 / 4.0 /
-    8.0 Hz assumed by tools/derive_ets6_plant.py (a frame of ribs has no shell stiffness, the
-    arms are the softest part).
+    8.0 Hz the earlier lumped model of tools/derive_ets6_plant.py assumed (a frame of ribs has
+    no shell stiffness, the arms are the softest part). The script now takes ets6.yaml's main
+    reflector from this model.
     """
     p = _reflector_defaults(geometry)
     b, groups, parameters = _dish(**p)
