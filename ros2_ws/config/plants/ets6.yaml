@@ -374,7 +374,7 @@ subreflector:
         is the paper's own FE data for the boom, so it is kept, and this entry does not come from
         the apcs_structures FE model: its boom (structures.boom: clamped CFRP tube of 2 m, r 40 mm,
         t 1.5 mm, subreflector and APM 7.36 kg at the tip) has its first bending pair at 6.48, 6.49
-        Hz with Phi_AS = 0.360, 0.360 and Phi'_AS = 0.270, 0.270 per unit modal coordinate, not
+        Hz with |Phi_AS| = 0.360, 0.360 and |Phi'_AS| = 0.270, 0.270 per unit modal coordinate, not
         Table 3's: a bare tube, without the tower and the compliance of its base that Table 3's
         critical mode contains. A mass-normalised mode turning the drive centre by Phi' and moving
         it laterally by Phi is a rotation by Phi' about an axis |Phi/Phi'| = 0.382 m from it, with
@@ -395,7 +395,7 @@ subreflector:
         is the paper's own FE data for the boom, so it is kept, and this entry does not come from
         the apcs_structures FE model: its boom (structures.boom: clamped CFRP tube of 2 m, r 40 mm,
         t 1.5 mm, subreflector and APM 7.36 kg at the tip) has its first bending pair at 6.48, 6.49
-        Hz with Phi_AS = 0.360, 0.360 and Phi'_AS = 0.270, 0.270 per unit modal coordinate, not
+        Hz with |Phi_AS| = 0.360, 0.360 and |Phi'_AS| = 0.270, 0.270 per unit modal coordinate, not
         Table 3's: a bare tube, without the tower and the compliance of its base that Table 3's
         critical mode contains. A mass-normalised mode turning the drive centre by Phi' and moving
         it laterally by Phi is a rotation by Phi' about an axis |Phi/Phi'| = 0.382 m from it, with
