@@ -5,6 +5,9 @@ from __future__ import annotations
 import copy
 
 import numpy as np
+import scipy.linalg
+
+from apcs_dynamics.modal import lumped_mass_matrix
 
 REPO_PLANTS = __import__('pathlib').Path(__file__).resolve().parents[1] / 'ros2_ws/config/plants'
 
@@ -91,3 +94,24 @@ def modified(data, path, value):
 
 
 DELETE = object()
+
+
+def random_fe_model(seed, nodes=7, modes=5, lumped=True):
+    """A random cantilevered structure: node 0 is the interface (all six DOFs fixed)."""
+    rng = np.random.default_rng(seed)
+    coordinates = rng.uniform(-3.0, 3.0, (nodes, 3))
+    size = 6 * nodes
+    if lumped:
+        inertia = np.array([np.diag(rng.uniform(0.1, 2.0, 3)) for _ in range(nodes)])
+        mass_matrix = lumped_mass_matrix(rng.uniform(0.5, 5.0, nodes), inertia)
+    else:
+        factor = rng.standard_normal((size, size))
+        mass_matrix = factor @ factor.T / size + np.eye(size)
+    factor = rng.standard_normal((size, size))
+    stiffness = factor @ factor.T + size * np.eye(size)
+    free = np.arange(6, size)
+    values, vectors = scipy.linalg.eigh(stiffness[np.ix_(free, free)],
+                                        mass_matrix[np.ix_(free, free)])
+    shapes = np.zeros((size, modes))
+    shapes[free] = vectors[:, :modes]   # eigh returns M-normalised vectors
+    return coordinates, mass_matrix, shapes, np.sqrt(values[:modes])

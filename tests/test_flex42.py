@@ -2,15 +2,15 @@
 
 import numpy as np
 import pytest
-import scipy.linalg
 
-from apcs_dynamics.modal import (ModalMomenta, coupling_coefficients, lumped_mass_matrix,
-                                 modal_momenta, rigid_mass_properties, skew)
+from apcs_dynamics.modal import (ModalMomenta, coupling_coefficients, modal_momenta,
+                                 rigid_mass_properties, skew)
 from apcs_structures.errors import FEDataError
 from apcs_structures.flex42 import (Flex42Model, Nodes42, flex42_text, flex42_to_modal_set,
                                     modal_set_to_flex42, modal_set_to_nodes42, read_flex42,
                                     read_nodes42, write_flex42, write_nodes42)
 from apcs_structures.modalset import ModalSet
+from plants import random_fe_model
 
 # A flex file written by hand from the format in docs/FLEX42.md: two modes with modal masses
 # 2 and 0.5 (not mass-normalised), three analysis nodes, one joint, comments with and without
@@ -108,26 +108,12 @@ def random_model(seed, modes=3, nodes=4, joints=2, legacy=False):
 def random_modal_set(seed, nodes=6, modes=4, lumped=True):
     """Interface-fixed modes of a random FE structure (node 0 clamped), with P and H from
     modal_momenta about a non-zero origin."""
-    rng = np.random.default_rng(seed)
-    coordinates = rng.uniform(-3.0, 3.0, (nodes, 3))
-    size = 6 * nodes
-    if lumped:
-        inertia = np.array([np.diag(rng.uniform(0.1, 2.0, 3)) for _ in range(nodes)])
-        mass_matrix = lumped_mass_matrix(rng.uniform(0.5, 5.0, nodes), inertia)
-    else:
-        factor = rng.standard_normal((size, size))
-        mass_matrix = factor @ factor.T / size + np.eye(size)
-    factor = rng.standard_normal((size, size))
-    stiffness = factor @ factor.T + size * np.eye(size)
-    free = np.arange(6, size)
-    values, vectors = scipy.linalg.eigh(stiffness[np.ix_(free, free)],
-                                        mass_matrix[np.ix_(free, free)])
-    shapes = np.zeros((size, modes))
-    shapes[free] = vectors[:, :modes]
+    coordinates, mass_matrix, shapes, omega = random_fe_model(seed, nodes, modes, lumped)
+    rng = np.random.default_rng(seed + 1000)
     origin = coordinates[0]
     momenta = modal_momenta(mass_matrix, shapes, coordinates, origin)
     rigid = rigid_mass_properties(mass_matrix, coordinates, origin)
-    return ModalSet(name=f'random {seed}', frequencies=np.sqrt(values[:modes]),
+    return ModalSet(name=f'random {seed}', frequencies=omega,
                     damping=rng.uniform(0.001, 0.05, modes), P=momenta.P, H=momenta.H,
                     origin=origin, mass=rigid.mass,
                     center_of_mass=origin + rigid.first_moment / rigid.mass,

@@ -20,6 +20,7 @@ from apcs_common.lockstep import TickGate, format_time, period_ns
 from apcs_common.ros.convert import (diagnostic_array, joint_state, joint_values, stamp_ns,
                                      vector3_array)
 from apcs_common.ros.local_bus import BusNode
+from apcs_common.ros.log import log_at
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -80,14 +81,7 @@ class MirrorPdNode(BusNode):
     def _diagnose(self, t_ns: int, level: str, message: str, values: dict) -> None:
         self._diag_pub.publish(diagnostic_array(t_ns, NODE_NAME, [(level, 'control', message,
                                                                    values)]))
-        text = f'{format_time(t_ns)}: {message}'
-        # one call site per severity: rclpy refuses a severity change at the same call site
-        if level == 'OK':
-            self.get_logger().info(text)
-        elif level == 'WARN':
-            self.get_logger().warning(text)
-        else:
-            self.get_logger().error(text)
+        log_at(self.get_logger(), level, f'{format_time(t_ns)}: {message}')
 
 
 def main(args: list[str] | None = None) -> None:

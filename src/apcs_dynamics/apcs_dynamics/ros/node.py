@@ -24,6 +24,7 @@ from apcs_common.lockstep import format_time, period_ns, seconds_to_ns
 from apcs_common.ros.convert import (diagnostic_array, joint_values, stamp_ns, time_msg,
                                      time_ns, vector3_array)
 from apcs_common.ros.local_bus import BusNode
+from apcs_common.ros.log import log_at
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
 
@@ -328,13 +329,7 @@ class DynamicsNode(BusNode):
         return msg
 
     def _diagnose(self, level: str, name: str, message: str) -> None:
-        # one call site per severity (rclpy refuses a severity change at one call site)
-        if level == 'ERROR':
-            self.get_logger().error(message)
-        elif level == 'WARN':
-            self.get_logger().warning(message)
-        else:
-            self.get_logger().info(message)
+        log_at(self.get_logger(), level, message)
         self._diag_pub.publish(diagnostic_array(self._sim.t_ns if hasattr(self, '_sim') else 0,
                                                 self.get_name(), [(level, name, message, {})]))
 
