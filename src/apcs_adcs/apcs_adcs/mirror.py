@@ -193,27 +193,10 @@ def _error(name: str, value: Any, expected: str) -> ParameterError:
 
 def load_params_file(path, node_name: str = NODE_NAME) -> MirrorPdParams:
     """The ``ros__parameters`` of ``/**`` and of ``node_name`` in a ROS 2 parameter file
-    (node-specific values win), validated.
+    (node-specific values win, ``params.ros_parameters``), validated.
 
     Raises:
         ParameterError: naming the file and the problem.
     """
-    from pathlib import Path
-
-    import yaml
-
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except FileNotFoundError:
-        raise ParameterError(f'{path}: no such parameter file') from None
-    except yaml.YAMLError as exc:
-        raise ParameterError(f'{path}: not valid YAML: {exc}') from None
-    merged: dict[str, Any] = {}
-    for key in ('/**', node_name, f'/{node_name}'):
-        section = (data or {}).get(key) if isinstance(data, Mapping) else None
-        if isinstance(section, Mapping) and isinstance(section.get('ros__parameters'), Mapping):
-            merged.update(section['ros__parameters'])
-    if not merged:
-        raise ParameterError(f'{path}: no "/**" or "{node_name}" section with ros__parameters')
-    return MirrorPdParams.from_mapping(merged, where=str(path))
+    from .params import ros_parameters
+    return MirrorPdParams.from_mapping(ros_parameters(path, node_name), where=str(path))

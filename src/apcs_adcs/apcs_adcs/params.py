@@ -182,9 +182,9 @@ class AdcsParams:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
 
 
-def load_params_file(path: str | Path, node_name: str = NODE_NAME) -> AdcsParams:
-    """Read a ROS 2 parameter file: the ``ros__parameters`` of ``/**`` and of ``node_name``
-    (node-specific values win), into validated parameters.
+def ros_parameters(path: str | Path, node_name: str) -> dict[str, Any]:
+    """The ``ros__parameters`` of ``/**`` and of ``node_name`` (or ``/node_name``) in a ROS 2
+    parameter file, merged (node-specific values win).
 
     Raises:
         ParameterError: naming the file and the problem.
@@ -211,7 +211,16 @@ def load_params_file(path: str | Path, node_name: str = NODE_NAME) -> AdcsParams
         merged.update(section['ros__parameters'])
     if not merged:
         raise ParameterError(f'{path}: no "/**" or "{node_name}" section with ros__parameters')
-    return AdcsParams.from_mapping(merged, where=str(path))
+    return merged
+
+
+def load_params_file(path: str | Path, node_name: str = NODE_NAME) -> AdcsParams:
+    """Read a ROS 2 parameter file (:func:`ros_parameters`) into validated parameters.
+
+    Raises:
+        ParameterError: naming the file and the problem.
+    """
+    return AdcsParams.from_mapping(ros_parameters(path, node_name), where=str(path))
 
 
 def _error(name: str, value: Any, expected: str) -> ParameterError:
