@@ -141,21 +141,37 @@ def test_readers_the_bus_does_not_serve_get_dds_copies_in_matched_mode(process):
     a, b = p.node('a'), p.node('b')
     plain = p.node('outside', plain=True)
     pub = a.create_publisher(String, 'x', LOCKSTEP_QOS)
-    on_bus, outside, raw, with_info = [], [], [], []
+    on_bus, outside, with_info = [], [], []
     b.create_subscription(String, 'x', lambda m: on_bus.append(m.data), LOCKSTEP_QOS)
     plain.create_subscription(String, 'x', lambda m: outside.append(m.data), LOCKSTEP_QOS)
-    b.create_subscription(String, 'x', lambda m: raw.append(m), LOCKSTEP_QOS, raw=True)
     # a callback that takes MessageInfo bypasses the bus (it would be called without it)
     b.create_subscription(String, 'x', lambda m, info: with_info.append((m.data, info)),
                           LOCKSTEP_QOS)
     assert len(p.bus._subscribers['/x']) == 1
     sent = dds_spy(pub)
-    matched(pub, 4, p)
+    matched(pub, 3, p)
     pub.publish(String(data='one'))
-    p.spin_until(lambda: outside and raw and with_info, 'the DDS copies')
-    assert on_bus == ['one'] and outside == ['one'] and len(raw) == 1
+    p.spin_until(lambda: outside and with_info, 'the DDS copies')
+    assert on_bus == ['one'] and outside == ['one']
     assert with_info[0][0] == 'one' and 'source_timestamp' in with_info[0][1]
     assert len(sent) == 1
+
+
+def test_a_raw_reader_on_the_bus_gets_the_bytes_a_dds_raw_reader_gets(process):
+    p = process()
+    p.bus.start()
+    a, b = p.node('a'), p.node('b')
+    plain = p.node('outside', plain=True)
+    pub = a.create_publisher(String, 'x', LOCKSTEP_QOS)
+    on_bus, over_dds = [], []
+    b.create_subscription(String, 'x', on_bus.append, LOCKSTEP_QOS, raw=True)
+    plain.create_subscription(String, 'x', over_dds.append, LOCKSTEP_QOS, raw=True)
+    assert len(p.bus._subscribers['/x']) == 1        # the raw reader is served by the bus
+    matched(pub, 2, p)
+    pub.publish(String(data='a message, serialised'))
+    p.spin_until(lambda: on_bus and over_dds, 'both raw copies')
+    assert isinstance(on_bus[0], bytes)
+    assert on_bus == over_dds                        # the same CDR, byte for byte
 
 
 def test_what_is_published_before_the_spin_reaches_later_subscriptions_only_until_it_starts(
@@ -241,11 +257,42 @@ def test_a_composed_whole_system_uses_dds_only_for_matched_outside_readers(syste
     assert dds_mode(build_commands(system, True, {})) == 'matched'
 
 
-def test_a_recorder_or_nodes_run_by_another_launch_keep_dds_for_every_message(system, tmp_path):
+def test_nodes_run_by_another_launch_keep_dds_for_every_message(system, tmp_path):
+    # a recorder composed with the rest reads the bus: no DDS needed for it
     assert dds_mode(build_commands(with_recorder(system, tmp_path / 'bag', 'mcap'), True,
-                                   {})) == 'always'
+                                   {})) == 'matched'
     # --only dynamics --compose: acs runs elsewhere and must get what was published before it
     # matched (TRANSIENT_LOCAL history), which 'matched' mode never sends
     part = only(system, ['dynamics'])
     assert part.elsewhere == ('acs',)
     assert dds_mode(build_commands(part, True, {})) == 'always'
+
+
+def test_canonical_cdr_is_the_dds_payload_of_every_deterministic_contract_topic(tmp_path):
+    # a recorded run, one process per node: every payload came through DDS
+    import importlib
+
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    from apcs_bags.bag import read_raw
+    from apcs_bags.topics import CONTRACT_TOPICS, absolute
+    from apcs_common.ros.cdr import canonical
+    from launching import REPO, launch
+
+    run = launch(REPO / 'ros2_ws/config/systems/ets6.yaml', '--duration', '2',
+                 record=tmp_path / 'bag', timeout=180)
+    assert run.returncode == 0, run.output[-3000:]
+    raw = read_raw(tmp_path / 'bag')
+    checked = 0
+    for topic, msgtype in CONTRACT_TOPICS.items():
+        if topic == '/diagnostics':      # wall-clock content; see cdr.canonical
+            continue
+        package, _, name = msgtype.partition('/msg/')
+        kind = getattr(importlib.import_module(f'{package}.msg'), name)
+        payloads = raw[absolute(topic, '/apcs')]
+        assert payloads, topic
+        for data in payloads:
+            msg = deserialize_message(data, kind)
+            assert canonical(msg, serialize_message(msg)) == data, topic
+            checked += 1
+    assert checked > 1000

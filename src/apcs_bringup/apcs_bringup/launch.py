@@ -152,9 +152,9 @@ def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> lis
                           'args': spec.ros_args(system.namespace, extra.get(name))})
         # DDS only while an outside reader is matched, when nothing runs outside this
         # container (another process, or another launch with --only: its nodes must get what
-        # was published before they matched, from the writers' TRANSIENT_LOCAL history) and
-        # nothing in it records (the recorder reads raw DDS messages)
-        alone = (not system.elsewhere and 'recorder' not in members
+        # was published before they matched, from the writers' TRANSIENT_LOCAL history); a
+        # recorder inside it reads the bus, serialised
+        alone = (not system.elsewhere
                  and set(members) == {spec.name for spec in system.nodes})
         commands.append((label, [sys.executable, '-m', 'apcs_bringup.ros.container',
                                  json.dumps(nodes), 'matched' if alone else 'always']))

@@ -14,12 +14,17 @@ register with the bus:
   publishing it (build a new one each time; no apcs node does either). Over DDS both would be
   harmless, since the message is serialised at ``publish``.
 - The message also goes out over DDS when some reader outside the bus may want it: always
-  with ``dds='always'`` (apcs-launch chooses it when anything runs outside the container: a
-  recorder, another process, a replacement node), and with ``dds='matched'`` only while the
+  with ``dds='always'`` (apcs-launch chooses it when anything runs outside the container:
+  another process, a replacement node, the nodes of another launch), and with
+  ``dds='matched'`` only while the
   publisher has more matched DDS readers than the topic has subscriptions on the bus. Readers
   the bus does not deliver to count as outside readers: other processes, plain rclpy nodes in
-  this process, ``raw`` subscriptions and callbacks that take a MessageInfo (these two bypass
-  the bus and read DDS). rclpy's own subscriptions go through the node, so a TimeSource's
+  this process, and callbacks that take a MessageInfo (these bypass the bus and read DDS).
+  A ``raw`` subscription of a BusNode (the recorder's) is on the bus: it gets the message
+  serialised in the publishing process (``rclpy.serialization.serialize_message``, the rmw's
+  own CDR, with its padding zeroed and its length cut as a DDS publish has them: ``cdr.py``),
+  the bytes DDS would have carried. rclpy's own subscriptions go through the node,
+  so a TimeSource's
   ``/clock`` subscription is on the bus like any other. A bus subscription whose QoS does not
   match the publisher's is not matched over DDS but still counted: an outside reader of that
   topic is then missed in 'matched' mode (apcs's publishers and subscriptions use the same
@@ -45,6 +50,8 @@ from collections import Counter, defaultdict, deque
 from collections.abc import Callable
 
 from rclpy.node import Node
+
+from .cdr import canonical
 
 DDS_MODES = ('always', 'matched')
 HISTORY = 1000       # messages per topic kept for late subscriptions before the spin starts
@@ -127,6 +134,10 @@ def current() -> LocalBus | None:
     return _bus
 
 
+def _serialized(callback: Callable, serialize: Callable, msg) -> None:
+    callback(canonical(msg, serialize(msg)))
+
+
 def _takes_message_info(callback: Callable) -> bool:
     """rclpy's rule: a callback that cannot take the message alone takes (msg, MessageInfo)."""
     try:
@@ -170,11 +181,17 @@ class BusNode(Node):
 
     def create_subscription(self, msg_type, topic, callback, qos_profile, **kwargs):
         bus = _bus
-        if bus is None or kwargs.get('raw') or _takes_message_info(callback):
+        if bus is None or _takes_message_info(callback):
             return super().create_subscription(msg_type, topic, callback, qos_profile,
                                                **kwargs)
         name = self.resolve_topic_name(topic)
-        delivery = functools.partial(callback)     # this subscription's own entry on the bus
+        if kwargs.get('raw'):
+            # a raw reader (the recorder) gets the CDR bytes DDS would have carried: the
+            # message serialised here, by the same rmw type support as a DDS publish
+            from rclpy.serialization import serialize_message
+            delivery = functools.partial(_serialized, callback, serialize_message)
+        else:
+            delivery = functools.partial(callback)  # this subscription's own entry on the bus
         bus._subscribers[name].append(delivery)
         for msg in bus._history.get(name, ()):     # published before this subscription
             bus._queue.append((delivery, msg))
