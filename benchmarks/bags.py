@@ -3,7 +3,7 @@
     python benchmarks/bags.py [--duration 30] [--hours 1.0]
 
 1. Recording: the ETS-VI system for ``--duration`` simulated seconds, with and without the
-   recorder, side by side: messages recorded per wall second (every one of them: the recorder
+   recorder, side by side, one process per node and composed: messages recorded per wall second (every one of them: the recorder
    is lossless in lock-step), and the lock-step speed with the recorder against without, which
    says whether recording is the bottleneck.
 2. Analysis: a bag of ``--hours`` simulated hours with every contract topic at the default
@@ -33,9 +33,10 @@ SPEED = re.compile(r'([0-9.]+) s simulated in ([0-9.]+) s wall, ([0-9.]+) x real
 COUNTS = re.compile(r'closed .*?: (.*)$', re.M)
 
 
-def run(duration: float, record: Path | None) -> tuple[float, float, int]:
+def run(duration: float, record: Path | None, compose: bool = False
+        ) -> tuple[float, float, int]:
     command = [str(BIN / 'apcs-launch'), str(SYSTEM), '--duration', str(duration),
-               '--domain-id', str(30 + os.getpid() % 10)]
+               '--domain-id', str(30 + os.getpid() % 10)] + (['--compose'] if compose else [])
     if record is not None:
         command += ['--record', str(record)]
     result = subprocess.run(command, capture_output=True, text=True, timeout=900)
@@ -91,13 +92,17 @@ def main() -> int:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        wall_plain, speed_plain, _ = run(args.duration, None)
-        wall_rec, speed_rec, recorded = run(args.duration, tmp / 'live')
         print(f'recording, ETS-VI, {args.duration:g} s simulated:')
-        print(f'  without recorder {speed_plain:.1f} x real time; with it {speed_rec:.1f} x '
-              f'({speed_rec / speed_plain:.2f} of the speed)')
-        print(f'  {recorded} messages recorded in {wall_rec:.2f} s wall: '
-              f'{recorded / wall_rec:,.0f} messages/s, none lost (counts equal the ticks)')
+        for compose in (False, True):
+            layout = 'composed (the recorder on the in-process bus)' if compose else \
+                'one process per node'
+            wall_plain, speed_plain, _ = run(args.duration, None, compose)
+            bag = tmp / ('live_composed' if compose else 'live')
+            wall_rec, speed_rec, recorded = run(args.duration, bag, compose)
+            print(f'  {layout}: without recorder {speed_plain:.1f} x real time; with it '
+                  f'{speed_rec:.1f} x ({speed_rec / speed_plain:.2f} of the speed)')
+            print(f'    {recorded} messages recorded in {wall_rec:.2f} s wall: '
+                  f'{recorded / wall_rec:,.0f} messages/s, none lost (counts equal the ticks)')
         start = time.perf_counter()
         written = synthetic_hour(tmp / 'live', tmp / 'hour', args.hours)
         write_s = time.perf_counter() - start
