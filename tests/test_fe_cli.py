@@ -113,3 +113,70 @@ def test_a_truncated_flex_file_is_refused_with_its_line(tmp_path, capsys):
                        '--mass', '10'])
     assert status == 2
     assert str(flex) in capsys.readouterr().err
+
+
+def _plate_deck(path, totals=True):
+    """A cantilever aluminium plate, 1 m x 0.5 m x 2 mm, S8R shells, clamped along x = 0:
+    a user's own CalculiX model (shell elements, not written by apcs)."""
+    nx, ny, length, width, thickness = 10, 5, 1.0, 0.5, 0.002
+    grid, lines = {}, ['*NODE']
+    for i in range(2 * nx + 1):
+        for j in range(2 * ny + 1):
+            if i % 2 and j % 2:
+                continue
+            grid[i, j] = len(grid) + 1
+            lines.append(f'{grid[i, j]}, {length * i / (2 * nx)}, {width * j / (2 * ny)}, 0.0')
+    lines.append('*ELEMENT, TYPE=S8R, ELSET=PLATE')
+    for e, (i, j) in enumerate(((i, j) for i in range(nx) for j in range(ny)), start=1):
+        a, b = 2 * i, 2 * j
+        corners = [grid[a, b], grid[a + 2, b], grid[a + 2, b + 2], grid[a, b + 2],
+                   grid[a + 1, b], grid[a + 2, b + 1], grid[a + 1, b + 2], grid[a, b + 1]]
+        lines.append(f'{e}, ' + ', '.join(map(str, corners)))
+    lines += ['*NSET, NSET=ROOT'] + [str(grid[0, j]) for j in range(2 * ny + 1)]
+    lines += ['*MATERIAL, NAME=AL', '*ELASTIC', '70e9, 0.33', '*DENSITY', '2700.',
+              '*SHELL SECTION, ELSET=PLATE, MATERIAL=AL', str(thickness),
+              '*BOUNDARY', 'ROOT, 1, 6', '*STEP', '*FREQUENCY', '6', '*NODE FILE', 'U',
+              '*EL PRINT, ELSET=PLATE' + (', TOTALS=ONLY' if totals else ''), 'EMAS',
+              '*END STEP']
+    path.write_text('\n'.join(lines) + '\n')
+    return path
+
+
+needs_ccx = pytest.mark.skipif(
+    shutil.which('ccx') is None and not os.environ.get('APCS_REQUIRE_CCX'),
+    reason="ccx not installed; scripts/install-ccx installs Debian's calculix-ccx")
+
+
+@needs_ccx
+def test_a_users_shell_model_imports_with_its_mass_and_plate_like_coupling(tmp_path):
+    from apcs_structures.calculix import run_ccx
+    deck = _plate_deck(tmp_path / 'plate.inp')
+    run_ccx(deck)
+    entry = tmp_path / 'plate.yaml'
+    assert cli.main(['import-ccx', str(deck), '--origin', '0', '0', '0', '--name', 'plate',
+                     '--out', str(entry)]) == 0
+    data = spacecraft()
+    data['appendages'] = [_appendage(entry)]
+    app = parse_plant(data).appendages[0]
+    assert app.mass == pytest.approx(1.0 * 0.5 * 0.002 * 2700.0, rel=1e-6)
+    P, H = app.momenta.P, app.momenta.H
+    # the first bending mode of a cantilever carries 61.3 % of its mass (Euler-Bernoulli;
+    # a plate of aspect ratio 2 is within a few per cent of it)
+    assert P[2, 0] ** 2 / app.mass == pytest.approx(0.6131, rel=0.03)
+    # plate-theory frequency of that mode, 1.875^2 / (2 pi L^2) sqrt(D / (rho t)), within 2 %
+    D = 70e9 * 0.002 ** 3 / (12 * (1 - 0.33 ** 2))
+    f1 = 1.87510 ** 2 / (2 * np.pi) * np.sqrt(D / (2700.0 * 0.002))
+    assert app.omega[0] / (2 * np.pi) == pytest.approx(f1, rel=0.02)
+    # modes symmetric about the plate's mid-line y = 0.25 m: H_x = y P_z - z P_y = 0.25 P_z
+    bending = np.abs(P[2]) > 1e-3
+    assert bending.sum() >= 2
+    np.testing.assert_allclose(H[0, bending], 0.25 * P[2, bending], rtol=1e-5)
+
+
+@needs_ccx
+def test_a_model_without_mass_totals_is_refused_saying_what_to_add(tmp_path, capsys):
+    from apcs_structures.calculix import run_ccx
+    deck = _plate_deck(tmp_path / 'plate.inp', totals=False)
+    run_ccx(deck)
+    assert cli.main(['import-ccx', str(deck), '--origin', '0', '0', '0', '--name', 'p']) == 2
+    assert 'TOTALS=ONLY' in capsys.readouterr().err
