@@ -2,9 +2,9 @@
 
     apcs-fe import-ccx JOB --origin X Y Z --name NAME [--kind reflector] [--damping 0.005]
                        [--body-origin X Y Z] [--dcm 9 numbers] [--out appendage.yaml]
-    apcs-fe import-flex42 FLEX --origin X Y Z --name NAME --mass M [--nodes NODEFILE]
+    apcs-fe import-flex42 FLEX --origin X Y Z --name NAME [--mass M] [--nodes NODEFILE]
                        [--node-mass-matrix M.npy] [--out appendage.yaml]
-    apcs-fe export-flex42 PLANT.yaml --appendage NAME --out Flex_NAME.txt [--nodes-out F]
+    apcs-fe export-flex42 PLANT.yaml --appendage NAME --out Flex_NAME.txt
 
 ``import-*`` print (or write) a plant-file ``appendages`` entry (docs/PLANT_FILE.md) whose P
 and H are computed by the import about the origin named with ``--origin`` (FE coordinates);

@@ -26,8 +26,9 @@ def canonical(msg, data: bytes) -> bytes:
     """``data`` (the CDR of ``msg``) as a DDS publish writes it: every alignment padding byte
     zero, cut after the last field (``serialize_message`` may leave up to 8 bytes more, e.g.
     after an empty sequence of doubles). Checked byte for byte against the DDS payloads of
-    every contract topic of a recorded run (tests/test_local_bus.py); the one difference seen:
-    Fast DDS once gave a large /diagnostics message one trailing zero byte more."""
+    every contract topic but /diagnostics (wall-clock content, left out) of a recorded run
+    (tests/test_local_bus.py); the one difference seen: Fast DDS once gave a large
+    /diagnostics message one trailing zero byte more."""
     buf = bytearray(data)
     end = _message(msg, buf, HEADER)
     if end > len(buf):
