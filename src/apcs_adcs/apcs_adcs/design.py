@@ -366,7 +366,7 @@ def markdown(rep: Mapping[str, Any]) -> str:
         for label, perf in rep['performance'].items():
             for beam, body in zip(('x', 'y', ''), 'xyz'):
                 s = perf['step'].get(beam)
-                step_cells = ('| | | |' if s is None else
+                step_cells = ('| | |' if s is None else
                               f'{s["overshoot"] * 100:.1f} | {s["settling_time"]:.2f} | '
                               f'{perf["step_peak_torque"][beam]:.2e} |')
                 lines.append(f'| {label} | {beam} | {step_cells} {body} | '
