@@ -4,8 +4,9 @@
 
 1. Recording: the ETS-VI system for ``--duration`` simulated seconds, with and without the
    recorder, side by side, one process per node and composed: messages recorded per wall second (every one of them: the recorder
-   is lossless in lock-step), and the lock-step speed with the recorder against without, which
-   says whether recording is the bottleneck.
+   is lossless in lock-step), the lock-step speed with the recorder against without, and how
+   often the dynamics had every input but waited for the recorder's progress (the recorder
+   falling behind: the run held by it).
 2. Analysis: a bag of ``--hours`` simulated hours with every contract topic at the default
    system's rates (truth, sensors, ADCS and scenario at 100 Hz, earth sensor and ACS at 10 Hz;
    the messages of a recorded run, re-stamped), then the wall time of ``apcs-analyze`` on it.
@@ -31,10 +32,11 @@ SYSTEM = REPO / 'ros2_ws/config/systems/ets6.yaml'
 BIN = Path(sys.executable).parent
 SPEED = re.compile(r'([0-9.]+) s simulated in ([0-9.]+) s wall, ([0-9.]+) x real time')
 COUNTS = re.compile(r'closed .*?: (.*)$', re.M)
+HELD = re.compile(r'held (\d+) times \(([0-9.]+) s\)')
 
 
 def run(duration: float, record: Path | None, compose: bool = False
-        ) -> tuple[float, float, int]:
+        ) -> tuple[float, float, int, str]:
     command = [str(BIN / 'apcs-launch'), str(SYSTEM), '--duration', str(duration),
                '--domain-id', str(30 + os.getpid() % 10)] + (['--compose'] if compose else [])
     if record is not None:
@@ -47,7 +49,10 @@ def run(duration: float, record: Path | None, compose: bool = False
     counts = COUNTS.search(result.stdout)
     if counts:
         recorded = sum(int(item.rsplit(' ', 1)[1]) for item in counts.group(1).split(', '))
-    return float(match.group(2)), float(match.group(3)), recorded
+    held = HELD.search(result.stdout)
+    waited = f'the run waited for the recorder {held.group(1)} times ({held.group(2)} s)' \
+        if held else ''
+    return float(match.group(2)), float(match.group(3)), recorded, waited
 
 
 def synthetic_hour(source: Path, target: Path, hours: float) -> int:
@@ -96,13 +101,14 @@ def main() -> int:
         for compose in (False, True):
             layout = 'composed (the recorder on the in-process bus)' if compose else \
                 'one process per node'
-            wall_plain, speed_plain, _ = run(args.duration, None, compose)
+            wall_plain, speed_plain, _, _ = run(args.duration, None, compose)
             bag = tmp / ('live_composed' if compose else 'live')
-            wall_rec, speed_rec, recorded = run(args.duration, bag, compose)
+            wall_rec, speed_rec, recorded, waited = run(args.duration, bag, compose)
             print(f'  {layout}: without recorder {speed_plain:.1f} x real time; with it '
                   f'{speed_rec:.1f} x ({speed_rec / speed_plain:.2f} of the speed)')
             print(f'    {recorded} messages recorded in {wall_rec:.2f} s wall: '
-                  f'{recorded / wall_rec:,.0f} messages/s, none lost (counts equal the ticks)')
+                  f'{recorded / wall_rec:,.0f} messages/s, none lost (counts equal the ticks); '
+                  f'{waited}')
         start = time.perf_counter()
         written = synthetic_hour(tmp / 'live', tmp / 'hour', args.hours)
         write_s = time.perf_counter() - start

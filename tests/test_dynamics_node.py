@@ -167,3 +167,58 @@ def test_sigterm_to_a_running_system_stops_it_and_closes_the_bag(tmp_path):
     assert (tmp_path / 'bag' / 'metadata.yaml').exists()     # closed properly
     stamps = [t for t, _ in read_bag(tmp_path / 'bag')['/apcs/truth/rate']]
     assert len(stamps) > 10 and stamps == [k * 10_000_000 for k in range(len(stamps))]
+
+
+# An observer that reports its progress slowly: for each /clock message it sleeps, then
+# publishes the same time on observer/progress; it prints the largest lead of /clock over the
+# progress it had reported when the message came.
+SLOW_OBSERVER = textwrap.dedent('''
+    import time
+    import rclpy
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy
+    from rosgraph_msgs.msg import Clock
+
+    qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                     history=HistoryPolicy.KEEP_LAST, depth=1000)
+    rclpy.init()
+    node = Node('observer', namespace='/apcs')
+    pub = node.create_publisher(Clock, 'observer/progress', qos)
+    state = {'reported': 0, 'lead': 0}
+
+    def on_clock(msg):
+        t = msg.clock.sec * 10**9 + msg.clock.nanosec
+        state['lead'] = max(state['lead'], t - state['reported'])
+        time.sleep(0.004)
+        pub.publish(msg)
+        state['reported'] = t
+        print(f'max lead {state["lead"]}', flush=True)
+
+    node.create_subscription(Clock, '/clock', on_clock, qos)
+    try:
+        rclpy.spin(node)
+    except (SystemExit, KeyboardInterrupt):
+        pass
+''')
+
+
+def test_a_slow_observer_holds_the_run_within_its_progress_window(tmp_path):
+    script = tmp_path / 'observer.py'
+    script.write_text(SLOW_OBSERVER)
+    observer = {'name': 'observer', 'executable': sys.executable, 'parameters': {},
+                'args': [str(script)]}
+    system = write_system(tmp_path / 'system.yaml', [
+        dynamics_node('apparatus1.yaml', input_topics=['acs/torque'], input_periods=[0.1],
+                      input_limits=[5.0], progress_topics=['observer/progress'],
+                      progress_window=0.05, end_time=1.0),
+        controller_node(tmp_path), observer])
+    run = launch(system, timeout=120)
+    assert run.returncode == 0, run.output[-3000:]
+    import re
+    held = re.search(r'held (\d+) times \(([0-9.]+) s\) by \[.observer/progress.\]', run.output)
+    assert held and int(held.group(1)) > 0, run.output[-3000:]
+    leads = [int(v) for v in re.findall(r'max lead (\d+)', run.output)]
+    assert leads, run.output[-3000:]
+    # /clock t is published only once t - 10 ms was within the window of the reported progress
+    assert max(leads) <= 50_000_000 + 10_000_000

@@ -75,6 +75,8 @@ class DynamicsNode(BusNode):
                                        'progress topics', 's'), 'progress_window')
         self._progress = {topic: -1 for topic in (progress or []) if topic}
         self._progress_waiting_since: float | None = None
+        self._held_count = 0        # times the run waited for a progress topic, all inputs in
+        self._held_s = 0.0          # and the wall time it waited [s]
         truth_periods = {name: p(f'truth.{name}_period', 0.01, f'period of truth/{name}', 's')
                          for name in TRUTH}
         clock_period = period_ns(p('clock_period', 0.01, 'period of /clock', 's'), step,
@@ -184,7 +186,10 @@ class DynamicsNode(BusNode):
             if (self._schedule.missing(t) or (t == 0 and not self._observers_ready())
                     or self._behind(t, self._window)):
                 return                      # wait: a callback or the watchdog calls again
-            self._progress_waiting_since = None
+            if self._progress_waiting_since is not None:    # an observer held the run
+                self._held_count += 1
+                self._held_s += time.monotonic() - self._progress_waiting_since
+                self._progress_waiting_since = None
             for topic, msg in self._schedule.take(t).items():
                 self._apply(topic, msg, t)
             if self._wall_start is None:
@@ -286,7 +291,9 @@ class DynamicsNode(BusNode):
         digest = hashlib.sha256(self._sim.x.tobytes()).hexdigest()[:16]
         self._diagnose('OK', 'finished', f'end_time {format_time(self._sim.t_ns)} reached: '
                        f'{simulated:g} s simulated in {wall:.3f} s wall{speed}; '
-                       f'final state sha256 {digest}')
+                       f'final state sha256 {digest}' + (
+                           f'; held {self._held_count} times ({self._held_s:.3f} s) by '
+                           f'{sorted(self._progress)}' if self._progress else ''))
         self.exit_code = 0
 
     # -- outputs -----------------------------------------------------------------------------
