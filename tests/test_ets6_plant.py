@@ -229,7 +229,7 @@ def test_the_beam_sensitivity_agrees_with_an_area_weighted_fit_of_the_dish(shipp
     w = shell[nodes]
     c = (w[:, None] * r).sum(axis=0) / w.sum()
     focus = derived['focus']
-    bdf, F = script.BEAM_DEVIATION_FACTOR, script.REFL_FOCAL_LENGTH
+    G = script.beam_deviation_matrix()         # checked against the optics below
     K_V = np.zeros((2, len(fe.retained)))
     for col, k in enumerate(fe.retained):
         A, b = [], []
@@ -239,7 +239,7 @@ def test_the_beam_sensitivity_agrees_with_an_area_weighted_fit_of_the_dish(shipp
             b.append(np.sqrt(wj) * fe.computed.shapes[6 * node:6 * node + 3, k])
         sol = np.linalg.lstsq(np.vstack(A), np.concatenate(b), rcond=None)[0]
         t, theta = sol[:3], sol[3:]
-        db = np.cross(theta, [0.0, 0.0, 1.0]) + bdf / F * (t + np.cross(theta, focus - c))
+        db = np.cross(theta, [0.0, 0.0, 1.0])[0:2] + G @ (t + np.cross(theta, focus - c))
         K_V[:, col] = [-db[1], db[0]]
     scale = np.abs(app.beam_sensitivity).max()
     np.testing.assert_allclose(app.beam_sensitivity, K_V, rtol=0.0, atol=0.01 * scale)
@@ -264,13 +264,171 @@ def test_the_retained_reflector_modes_give_the_pulse_share_of_all_computed_modes
 
 def test_the_retained_paddle_modes_give_the_pulse_deviations_of_all_computed_modes(script,
                                                                                   derived):
-    """Modal truncation of the wings (4 of 12 modes, to ~4 Hz kept below 1 Hz): the largest
-    reflector and boom beam deviations of the pulse within 10 %."""
+    """Modal truncation of the wings (4 of 12 modes, to ~4 Hz, kept below 1 Hz), per torque
+    axis: the reflector and boom beam deviations of the pulse within 10 % of those with every
+    computed paddle mode, but the reflector's share under a z torque, which the 4.2 Hz
+    second in-plane mode (near the reflector's 4.7 Hz mode) raises by a quarter; the file's
+    source says so, with the figures."""
     paddle = derived['paddle']
     full = dataclasses.replace(paddle, retained=tuple(range(paddle.computed.mode_count)))
-    kept = script.check(derived)['pulse']
+    c = script.check(derived)
+    kept = c['pulse']
     every = script.check(dict(derived, paddle=full))['pulse']
-    for part in ('reflector', 'boom'):
-        largest = max(kept[a][part].max() for a in 'xyz')
-        reference = max(every[a][part].max() for a in 'xyz')
-        np.testing.assert_allclose(largest, reference, rtol=0.10, err_msg=part)
+    for axis in 'xyz':
+        for part in ('reflector', 'boom'):
+            ratio = every[axis][part].max() / kept[axis][part].max()
+            if (axis, part) == ('z', 'reflector'):
+                assert 1.15 < ratio < 1.4, ratio
+            else:
+                assert abs(ratio - 1.0) < 0.10, (axis, part, ratio)
+    truncation = script.paddle_truncation(derived, c)
+    raising = truncation['raising_paddle_mode']
+    assert raising not in paddle.retained
+    np.testing.assert_allclose(paddle.computed.frequencies[raising] / (2 * np.pi), 4.2, atol=0.05)
+    text = ' '.join(ETS6.read_text(encoding='utf-8').split())
+    figures = ', '.join(f'{np.degrees(every[a]["reflector"].max()):.1e}' for a in 'xyz')
+    assert (f'With all {paddle.computed.mode_count} computed paddle modes instead of the '
+            f'{len(paddle.retained)} retained: {figures} deg') in text
+
+
+# ---------------------------------------------------------------------------------------------
+# K_V of the offset reflector: rigid motions of the dish against independent optics
+# ---------------------------------------------------------------------------------------------
+
+#: the main reflector's edge illumination assumed by the derivation (amplitude, parabolic on a
+#: pedestal over the aperture); Lo's k = 0.36 is that of a ~-10 dB taper
+EDGE_TAPER_DB = -10.0
+
+
+def _rigid_field(nodes, theta, point, translation=(0.0, 0.0, 0.0)):
+    """(6N, 1) node displacements and rotations of a small rigid motion: translation plus a
+    rotation ``theta`` [rad] about ``point``."""
+    theta = np.asarray(theta, dtype=float)
+    field = np.zeros((6 * len(nodes), 1))
+    for i, r in enumerate(np.asarray(nodes)):
+        field[6 * i:6 * i + 3, 0] = np.asarray(translation) + np.cross(theta, r - point)
+        field[6 * i + 3:6 * i + 6, 0] = theta
+    return field
+
+
+def _kv_of_field(script, fe, focus, field):
+    fake = dataclasses.replace(fe.computed, shapes=field)
+    return script.reflector_beam_sensitivity(fe.structure, fake, focus)[:, 0]
+
+
+def _aperture(parameters, samples=241):
+    """Aperture points (X, Y) from the parent axis [m] and their amplitude weights."""
+    R, x0 = parameters['diameter'] / 2.0, parameters['offset']
+    g = np.linspace(-R, R, samples)
+    X, Y = np.meshgrid(g, g)
+    inside = X ** 2 + Y ** 2 <= R * R
+    pedestal = 10.0 ** (EDGE_TAPER_DB / 20.0)
+    weight = pedestal + (1.0 - pedestal) * (1.0 - (X[inside] ** 2 + Y[inside] ** 2) / R ** 2)
+    return X[inside] + x0, Y[inside], weight
+
+
+def _beam_by_path_length(parameters, focus, translation, theta, about):
+    """Beam angles (x, y) [rad] of the offset paraboloid moved rigidly (``translation``, and
+    ``theta`` about the point ``about``) with its feed held at ``focus``, from the path lengths
+    alone: the far-field path to direction s through the surface point r' is |r' - f| - s . r';
+    to first order it changes by (u - z) . delta_r - delta_s . r (u the unit vector from the
+    feed to the surface point), and the beam peak delta_s is the amplitude-weighted
+    least-squares slope of (u - z) . delta_r over the aperture."""
+    F = parameters['focal_length']
+    vertex = np.asarray(parameters['vertex'])
+    X, Y, weight = _aperture(parameters)
+    r = vertex + np.column_stack([X, Y, (X ** 2 + Y ** 2) / (4.0 * F)])
+    moved = np.asarray(translation) + np.cross(theta, r - about)
+    u = (r - focus) / np.linalg.norm(r - focus, axis=1)[:, None]
+    path = np.einsum('ij,ij->i', u - [0.0, 0.0, 1.0], moved)
+    basis = np.column_stack([np.ones_like(X), X, Y]) * np.sqrt(weight)[:, None]
+    slope = np.linalg.lstsq(basis, path * np.sqrt(weight), rcond=None)[0][1:]
+    return np.array([-slope[1], slope[0]])          # beam = z x delta_s
+
+
+def test_k_v_of_rigid_dish_motions_equals_the_offset_reflectors_path_lengths(derived, script):
+    """The K_V fit applied to rigid motions of the whole dish (feed image fixed to the body)
+    against the beam the offset paraboloid's path lengths give: rotations about the prime focus
+    (the beam turns with the dish axis), about the aperture centre, the hinges and the vertex,
+    and translations, including one along the parent axis, which steers an offset dish's beam
+    in its offset plane (a focus moving across the central ray)."""
+    fe = derived['refl']
+    parameters = fe.structure.parameters
+    focus = derived['focus']
+    vertex = np.asarray(parameters['vertex'])
+    F = parameters['focal_length']
+    np.testing.assert_allclose(focus, vertex + [0.0, 0.0, F], atol=1e-9)   # F1 = dish focus
+    x0 = parameters['offset']
+    centre = vertex + [x0, 0.0, x0 ** 2 / (4.0 * F)]
+    nodes = fe.structure.model.nodes
+    small = 1e-3
+    # rotation about the focus: the beam turns exactly with the dish axis, boresight fixed
+    for k in range(3):
+        theta = np.zeros(3)
+        theta[k] = small
+        kv = _kv_of_field(script, fe, focus, _rigid_field(nodes, theta, focus))
+        np.testing.assert_allclose(kv, theta[:2], rtol=0.0, atol=1e-9 * small)
+    cases = []
+    for about in (centre, fe.origin, vertex, np.zeros(3)):
+        for k in range(3):
+            theta = np.zeros(3)
+            theta[k] = small
+            cases.append((np.zeros(3), theta, about))
+    for k in range(3):
+        translation = np.zeros(3)
+        translation[k] = small
+        cases.append((translation, np.zeros(3), np.zeros(3)))
+    for translation, theta, about in cases:
+        kv = _kv_of_field(script, fe, focus, _rigid_field(nodes, theta, about, translation))
+        expected = _beam_by_path_length(parameters, focus, translation, theta, about)
+        np.testing.assert_allclose(kv, expected, rtol=0.0, atol=0.005 * small,
+                                   err_msg=f'translation {translation}, rotation {theta} '
+                                   f'about {about}')
+    # an axial translation of the offset dish does steer its beam (in the offset plane, y)
+    kv = _kv_of_field(script, fe, focus, _rigid_field(nodes, np.zeros(3), np.zeros(3),
+                                                      (0.0, 0.0, small)))
+    assert kv[1] > 0.1 * small and abs(kv[0]) < 1e-9 * small
+    assert script.FEED_EDGE_TAPER_DB == EDGE_TAPER_DB
+
+
+def test_k_v_of_a_dish_turned_about_its_aperture_centre_follows_the_law_of_reflection(derived,
+                                                                                      script):
+    """A mirror turned by alpha about a point of its surface turns the ray it reflects there by
+    2 alpha in the plane of incidence: the dish turned about the aperture centre's surface
+    point about y (normal to the offset plane) turns the central ray, and so the beam, by
+    2 alpha; about x by the reflection law's 1.77 alpha. Within 3 % (the beam is the
+    illumination-weighted average over the aperture, the law holds for the central ray)."""
+    fe = derived['refl']
+    parameters = fe.structure.parameters
+    focus = derived['focus']
+    F, x0 = parameters['focal_length'], parameters['offset']
+    vertex = np.asarray(parameters['vertex'])
+    centre = vertex + [x0, 0.0, x0 ** 2 / (4.0 * F)]
+    incident = (centre - focus) / np.linalg.norm(centre - focus)
+    normal = np.array([-x0 / (2.0 * F), 0.0, 1.0])
+    normal /= np.linalg.norm(normal)
+    np.testing.assert_allclose(incident - 2.0 * (incident @ normal) * normal, [0.0, 0.0, 1.0],
+                               atol=1e-12)                 # the central ray leaves along +z
+    small = 1e-3
+    for axis in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])):
+        turned = small * np.cross(axis, normal)
+        reflected = -2.0 * ((incident @ turned) * normal + (incident @ normal) * turned)
+        expected = np.array([-reflected[1], reflected[0]])
+        kv = _kv_of_field(script, fe, focus, _rigid_field(fe.structure.model.nodes,
+                                                          small * axis, centre))
+        np.testing.assert_allclose(kv, expected, rtol=0.0, atol=0.03 * np.abs(expected).max(),
+                                   err_msg=f'turned about {axis}')
+    np.testing.assert_allclose(_kv_of_field(script, fe, focus, _rigid_field(
+        fe.structure.model.nodes, [0.0, small, 0.0], centre))[1], 2.0 * small, rtol=0.03)
+
+
+@pytest.mark.parametrize('diameter', [3.5, 7.5])
+def test_the_beam_deviation_of_an_axisymmetric_dish_is_los(script, diameter):
+    """The offset-reflector deviation matrix, computed for an axisymmetric dish (offset 0),
+    is BDF/F on the lateral axes with Lo's BDF (k = 0.36 for the -10 dB taper), and no axial
+    term."""
+    F = script.REFL_FOCAL_LENGTH
+    G = script.beam_deviation_matrix(diameter, F, 0.0)
+    bdf = script.lo_bdf(diameter, F)
+    np.testing.assert_allclose(np.diag(G[:, :2]) * F, [bdf, bdf], rtol=0.01)
+    assert np.abs(G[:, 2]).max() < 1e-9 and abs(G[0, 1]) < 1e-9 and abs(G[1, 0]) < 1e-9

@@ -40,6 +40,7 @@ apcs_dynamics; the YAML is written as plain text):
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -148,11 +149,18 @@ REFL_MIN_BEAM_SHARE = 0.01  # retain a reflector mode if its quasi-static beam r
 #                             share of the pointing error (the body sees its modes only far
 #                             above the ACS band; their mass stays in the rigid body).
 ZETA_REFL = 0.005           # CFRP with latched hinges, lightly damped.
-BEAM_DEVIATION_FACTOR = 0.85  # BDF of the main reflector: Lo's formula
+FEED_EDGE_TAPER_DB = -10.0  # dB: the main reflector's illumination at the aperture rim
+#                             (amplitude, parabolic on a pedestal over the aperture), usual
+#                             for a low-spillover multibeam feed. K_V's beam deviation is
+#                             computed from it for the offset geometry (beam_deviation_matrix).
+BEAM_DEVIATION_FACTOR = 0.85  # scalar BDF, used for K_B (the subreflector drive, axial
+#                             approximation; K_V uses beam_deviation_matrix): Lo's formula
 #                             BDF = (1 + k (D/4F)^2)/(1 + (D/4F)^2), k ~ 0.36 for a ~-10 dB
 #                             taper, gives 0.94 for the offset aperture (D = 3.5 m) and 0.80
 #                             for its parent (D = 7.5 m); an offset reflector falls in between
-#                             (both bounds are recomputed and printed by lo_bdf below).
+#                             (both bounds are recomputed and printed by lo_bdf below). The
+#                             offset matrix gives 0.848 for the apm_az image motion (across
+#                             the central ray), i.e. this value.
 LO_TAPER_K = 0.36
 
 # --- antenna tower, subreflector support boom, APM -------------------------------------------
@@ -371,6 +379,39 @@ def lo_bdf(diameter: float, focal_length: float, k: float = LO_TAPER_K) -> float
     return (1.0 + k * x) / (1.0 + x)
 
 
+def beam_deviation_matrix(diameter: float = REFL_DIAMETER,
+                          focal_length: float = REFL_FOCAL_LENGTH, offset: float = REFL_OFFSET,
+                          edge_taper_db: float = FEED_EDGE_TAPER_DB,
+                          samples: int = 241) -> np.ndarray:
+    """G (2, 3) [rad/m]: the beam direction's x, y change per displacement delta_f (x, y, z)
+    of the paraboloid's focus away from a fixed feed; parent axis +z, the aperture (a circle
+    of ``diameter``) centred ``offset`` from it along +x.
+
+    First-order geometric optics: the path feed -> surface point -> aperture plane changes by
+    u . delta_f, u the unit vector from the focus to the surface point, and the beam peak turns
+    to the amplitude-weighted least-squares slope of the path change over the aperture (the
+    far-field peak under a small phase error; amplitude parabolic on a pedestal, the rim at
+    ``edge_taper_db``). Axisymmetric (offset 0): G = BDF/F on the lateral axes, BDF = 0.945 at
+    D/F = 1.25 against Lo's formula 0.943 (k = 0.36), no axial term. Offset: the offset plane's
+    lateral term is smaller (the dish sees the focus 39 deg off its axis here) and an axial
+    displacement of the focus steers the beam in the offset plane (it crosses the central ray).
+    """
+    F, R = focal_length, diameter / 2.0
+    grid = np.linspace(-R, R, samples)
+    X, Y = np.meshgrid(grid, grid)
+    inside = X ** 2 + Y ** 2 <= R * R
+    pedestal = 10.0 ** (edge_taper_db / 20.0)
+    weight = pedestal + (1.0 - pedestal) * (1.0 - (X[inside] ** 2 + Y[inside] ** 2) / R ** 2)
+    X, Y = X[inside] + offset, Y[inside]
+    u = np.column_stack([X, Y, (X ** 2 + Y ** 2) / (4.0 * F) - F])
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    basis = np.column_stack([np.ones_like(X), X, Y]) * np.sqrt(weight)[:, None]
+    slopes = np.linalg.lstsq(basis, u * np.sqrt(weight)[:, None], rcond=None)[0]   # (3, 3)
+    G = slopes[1:3]
+    G[np.abs(G) < 1e-12 * np.abs(G).max()] = 0.0      # round-off where symmetry gives zero
+    return G
+
+
 def dish_geometry() -> dict[str, np.ndarray]:
     """Parent-paraboloid geometry relative to the prime focus F1 (axis along +z)."""
     F = REFL_FOCAL_LENGTH
@@ -454,11 +495,13 @@ def reflector_beam_sensitivity(built: structures.Structure, modes: ModalSet,
 
     With the feed image (through the body-mounted subreflector) fixed, the boresight b = +z
     moves by
-        delta_b = theta x z + (BDF / F) * delta_f,   delta_f = t + theta x (F1 - c),
+        delta_b = theta x z + G delta_f,   delta_f = t + theta x (F1 - c),
     the first term the dish axis turning, the second the dish focus moving away from the fixed
-    feed image (a lateral feed offset d steers the beam by -BDF d / F). For a tilt alpha about
-    the vertex this is (1 + BDF) alpha ~ 1.85 alpha, i.e. "2 alpha times a BDF" of ~0.92.
-    Beam angles are rotations: beam = z x delta_b -> (beam_x, beam_y) = (-db_y, db_x).
+    feed image, G the offset paraboloid's beam deviation matrix (``beam_deviation_matrix``; on
+    an axisymmetric dish G = BDF/F laterally). Turned about the prime focus, the beam turns with
+    the dish; turned about the aperture centre's surface point, by ~2 theta in the offset plane
+    (the law of reflection; tests/test_ets6_plant.py). Beam angles are rotations: beam =
+    z x delta_b -> (beam_x, beam_y) = (-db_y, db_x).
     """
     nodes = dish_nodes(built)
     xyz = built.model.nodes[nodes]
@@ -489,8 +532,51 @@ def reflector_beam_sensitivity(built: structures.Structure, modes: ModalSet,
         raise ValueError(f'weighting {weighting!r}, expected mass or area')
     t, theta = fit[0:3], fit[3:6]
     delta_f = t + np.cross(theta.T, focus - c).T
-    db = np.cross(theta.T, [0.0, 0.0, 1.0]).T + BEAM_DEVIATION_FACTOR / REFL_FOCAL_LENGTH * delta_f
+    p = built.parameters
+    G = beam_deviation_matrix(p['diameter'], p['focal_length'], p['offset'])
+    db = np.cross(theta.T, [0.0, 0.0, 1.0]).T[0:2] + G @ delta_f
     return np.vstack([-db[1], db[0]])
+
+
+def aperture_centre_turns(refl: FEAppendage, focus: np.ndarray) -> dict[str, float]:
+    """The whole dish turned rigidly about the aperture centre's surface point: the beam turn
+    per dish turn about x and y through ``reflector_beam_sensitivity`` ('x', 'y'), the law of
+    reflection's turn of the central ray ('law_x', 'law_y') and the angle between that ray's
+    incident part (prime focus to aperture centre) and the parent axis ('offset_deg')."""
+    p = refl.structure.parameters
+    F, x0 = p['focal_length'], p['offset']
+    centre = np.asarray(p['vertex']) + [x0, 0.0, x0 ** 2 / (4.0 * F)]
+    nodes = refl.structure.model.nodes
+    shapes = np.zeros((6 * len(nodes), 2))
+    for k in range(2):
+        axis = np.eye(3)[k]
+        for i, node in enumerate(nodes):
+            shapes[6 * i:6 * i + 3, k] = np.cross(axis, node - centre)
+            shapes[6 * i + 3:6 * i + 6, k] = axis
+    K = reflector_beam_sensitivity(refl.structure, dataclasses.replace(refl.computed,
+                                                                       shapes=shapes), focus)
+    incident = (centre - focus) / np.linalg.norm(centre - focus)
+    normal = np.array([-x0 / (2.0 * F), 0.0, 1.0])
+    normal /= np.linalg.norm(normal)
+    law = []
+    for axis in np.eye(3)[:2]:
+        turned = np.cross(axis, normal)
+        reflected = -2.0 * ((incident @ turned) * normal + (incident @ normal) * turned)
+        law.append(np.cross([0.0, 0.0, 1.0], reflected)[0:2])
+    return {'x': float(K[0, 0]), 'y': float(K[1, 1]), 'law_x': float(law[0][0]),
+            'law_y': float(law[1][1]),
+            'offset_deg': math.degrees(math.acos(-incident[2]))}
+
+
+def drive_ratio_offset(sub: 'Subreflector', geom: dict) -> tuple[float, float]:
+    """K_B of apm_az and apm_el (axes body y and x) with the drive's image motion 2 t b (a x u)
+    along the real ray direction u (sub to prime focus, not -z) and the offset reflector's
+    beam deviation matrix: beam_y per apm_az, beam_x per apm_el [1]."""
+    G = beam_deviation_matrix()
+    u = geom['u_dish']
+    az = float(G[0] @ (-2.0 * sub.b * np.cross([0.0, 1.0, 0.0], u)))
+    el = float(-G[1] @ (-2.0 * sub.b * np.cross([1.0, 0.0, 0.0], u)))
+    return az, el
 
 
 def fe_boom_check() -> dict:
@@ -949,6 +1035,9 @@ def dish_motion(refl: FEAppendage, k: int) -> str:
 def write_yaml(d: dict, c: dict, path: Path) -> int:
     paddle, refl, boom, sub, geom = d['paddle'], d['refl'], d['boom'], d['sub'], d['geom']
     pulse_refl = {a: math.degrees(float(v['reflector'].max())) for a, v in c['pulse'].items()}
+    every_refl = {a: math.degrees(float(v['reflector'].max()))
+                  for a, v in c['pulse_every_paddle_mode'].items()}
+    raising = c['raising_paddle_mode']
     parts = {p[0]: p for p in d['parts']}
     hz = lambda w: ', '.join(f'{x / TWO_PI:.3g}' for x in w)
     w = Writer()
@@ -1114,6 +1203,8 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
     heavy_j = float(np.max(omega_ar_all[:, dropped_r] ** 2 / np.diag(d['J'])[:, None]))
     arm_share = arm_energy_share(r)
     kv_area = r.K_V_area[:, list(r.retained)]
+    Gn = beam_deviation_matrix() * REFL_FOCAL_LENGTH
+    turns = aperture_centre_turns(r, d['focus'])
     kv_diff = float(np.max(np.abs(kv_area - r.K_V)) / np.abs(r.K_V).max())
     w.raw('  - name: main_reflector')
     w.key(4, 'kind', 'reflector')
@@ -1168,7 +1259,15 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
         'modes the paper\'s 1 N m, 0.4 s body torque moves the beam through the reflector '
         f'modes (K_V xi) by at most {pulse_refl["x"]:.1e}, {pulse_refl["y"]:.1e}, '
         f'{pulse_refl["z"]:.1e} deg for a torque about x, y, z (linear model, body free, no '
-        'ADCS; computed by the script), far below the 0.001 deg budget.')
+        'ADCS; computed by the script), far below the 0.001 deg budget. With all '
+        f'{paddle.computed.mode_count} computed paddle modes instead of the '
+        f'{paddle.modes.mode_count} retained: {every_refl["x"]:.1e}, {every_refl["y"]:.1e}, '
+        f'{every_refl["z"]:.1e} deg (the wings\' modes above {PADDLE_BAND_HZ:g} Hz, left out '
+        'for the controllers\' band, are near these reflector modes: the '
+        f'{paddle.computed.frequencies[raising] / TWO_PI:.2f} Hz one, '
+        f'{100 * paddle.share[raising]:.0f} % of the wing\'s mass or root inertia in a '
+        'direction, raises the z figure by '
+        f'{100 * (every_refl["z"] / pulse_refl["z"] - 1):.0f} %).')
     w.q(4, 'damping', [ZETA_REFL] * rm.mode_count, '1',
         'CFRP dish on latched hinges: 0.5 % (lightly damped; the paper does not give zeta_A).')
     w.q(4, 'P', mat(rm.P), 'kg^0.5',
@@ -1188,21 +1287,30 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
         'and the shell lumped by area): the rigid motion with the mode\'s linear and angular '
         'momentum of the dish; weighting by the dish area instead (shell nodes only) changes '
         f'K_V by at most {100 * kv_diff:.2g} % of its largest entry. With the feed image fixed '
-        'to the body, the boresight moves by theta x z + (BDF/F) delta_f, delta_f the '
-        'displacement of the dish focus: the dish axis turning plus the focus leaving the feed '
-        'image (a lateral feed offset d steers the beam by -BDF d/F). BDF = '
-        f'{BEAM_DEVIATION_FACTOR}, between the values of Lo\'s formula (k = {LO_TAPER_K}) for '
-        f'the 3.5 m offset aperture, {lo_bdf(REFL_DIAMETER, REFL_FOCAL_LENGTH):.2f}, and for '
-        f'its parent dish of {2 * (REFL_OFFSET + REFL_DIAMETER / 2)} m, '
-        f'{lo_bdf(2 * (REFL_OFFSET + REFL_DIAMETER / 2), REFL_FOCAL_LENGTH):.2f}; F = '
-        f'{REFL_FOCAL_LENGTH} m. For a tilt alpha about the vertex this gives (1 + BDF) alpha = '
-        f'{1 + BEAM_DEVIATION_FACTOR:.2f} alpha, i.e. 2 alpha times an effective factor '
-        f'{(1 + BEAM_DEVIATION_FACTOR) / 2:.3f}; tilts about the hinges also move the focus, '
-        'which the second term adds.')
+        'to the body, the boresight moves by theta x z + G delta_f, delta_f the displacement '
+        'of the dish focus: the dish axis turning plus the focus leaving the feed image. G is '
+        'the offset paraboloid\'s beam deviation matrix (first-order geometric optics: the '
+        'path change u . delta_f over the aperture, u from the focus to the surface point, '
+        'fitted by a tilt weighted by the illumination, parabolic on a pedestal with '
+        f'{FEED_EDGE_TAPER_DB:g} dB at the rim): F G = [[{Gn[0, 0]:.3f}, 0, {Gn[0, 2]:.3f}], '
+        f'[0, {Gn[1, 1]:.3f}, 0]] for x, y, z focus displacements, F = {REFL_FOCAL_LENGTH} m. '
+        'The same computation for an axisymmetric dish gives Lo\'s BDF (k = '
+        f'{LO_TAPER_K}: {lo_bdf(REFL_DIAMETER, REFL_FOCAL_LENGTH):.3f} for D = {REFL_DIAMETER} '
+        f'm, {lo_bdf(2 * (REFL_OFFSET + REFL_DIAMETER / 2), REFL_FOCAL_LENGTH):.3f} for the '
+        f'{2 * (REFL_OFFSET + REFL_DIAMETER / 2)} m parent) on both lateral axes; the offset '
+        f'dish sees its focus {turns["offset_deg"]:.0f} deg off its axis, so its offset-plane '
+        '(x) term is smaller and an axial displacement of the focus steers the beam in that '
+        'plane. Checks (tests/test_ets6_plant.py): the dish turned about '
+        'the prime focus turns the beam with it; turned by alpha about the aperture centre\'s '
+        f'surface point, by {turns["y"]:.3f} alpha about y and {turns["x"]:.3f} alpha about x '
+        f'(the law of reflection at the aperture centre: {turns["law_y"]:.3f} and '
+        f'{turns["law_x"]:.3f} alpha); rigid motions against the path lengths of the moved '
+        'paraboloid.')
 
     # ---- subreflector -------------------------------------------------------------------
     bm = boom
     tip_rel = bm.tip - bm.root
+    kb_az, kb_el = drive_ratio_offset(sub, geom)
     w.key(0, 'subreflector')
     w.key(2, 'name', 'subreflector_boom')
     w.key(2, 'axes')
@@ -1309,8 +1417,14 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
         f'intercepting the cone the dish subtends at its focus: b = (D_s/2)/tan('
         f'{math.degrees(geom["half_angle"]):.1f} deg) = {sub.b:.3f} m. Positive for the '
         'Gregorian geometry (apm_az turns the beam about +y, apm_el about +x). Axial '
-        'approximation: the subreflector axis is ~39 deg off z in the offset geometry, which '
-        'would lower K_B by its cosine; neglected.')
+        'approximation: the ray from the subreflector to the prime focus is '
+        f'{math.degrees(math.acos(-geom["u_dish"][2])):.0f} deg off z in '
+        'the offset geometry. With the image moving along 2 t b (a x u), u that ray, and the '
+        'offset reflector\'s beam deviation matrix (main_reflector beam_sensitivity) K_B '
+        f'would be {kb_az:.4f} for apm_az (the image moves across the ray) and {kb_el:.4f} for '
+        f'apm_el (its axis, body x, is {math.degrees(math.acos(-geom["u_dish"][2])):.0f} deg '
+        'off normal to the ray; an el axis normal to it '
+        f'would give {kb_az:.3f} as well); the axial value is kept for both.')
     w.q(2, 'gamma', sub.gamma, 'rad/m',
         'equivalent drive angle per lateral subreflector displacement: a translation delta moves '
         'the focal image by delta (1 + 1/M) (Gregorian, real image; Cassegrain would give '
@@ -1367,6 +1481,8 @@ def table(d: dict, c: dict) -> str:
         f'(beam share >= {REFL_MIN_BEAM_SHARE:g}); shares of all: {nums(refl.share, ".1e")}',
         f'reflector K_V (x; y) rows: {nums(refl.K_V[0], ".4f")}; {nums(refl.K_V[1], ".4f")} '
         'rad kg^-0.5 m^-1',
+        'reflector beam deviation matrix F G (x; y rows, per focus displacement x, y, z): '
+        + '; '.join(nums(row, '.3f') for row in beam_deviation_matrix() * REFL_FOCAL_LENGTH),
         f'reflector K_V area-weighted instead of mass-weighted: largest change '
         f'{np.abs(refl.K_V_area[:, list(refl.retained)] - refl.K_V).max():.2e}',
         f'FE boom (structures.boom, not used): {nums(d["fe_boom"]["frequencies_hz"], ".2f")} Hz, '
@@ -1428,12 +1544,29 @@ def cross_check(d: dict, path: Path) -> str:
             f'{worst:.1e} (Eq. 16, 17); load_plant({path.name}) accepted plant {plant.name!r}')
 
 
+def paddle_truncation(d: dict, c: dict) -> dict:
+    """The paper's pulse with every computed paddle mode retained ('pulse_every_paddle_mode'),
+    and the dropped paddle mode that alone raises the reflector's share under a z torque most
+    ('raising_paddle_mode')."""
+    paddle = d['paddle']
+    every = dataclasses.replace(paddle, retained=tuple(range(paddle.computed.mode_count)))
+    pulse = check(dict(d, paddle=every))['pulse']
+    base = float(c['pulse']['z']['reflector'].max())
+    dropped = [k for k in range(paddle.computed.mode_count) if k not in paddle.retained]
+    rise = {}
+    for k in dropped:
+        one = dataclasses.replace(paddle, retained=tuple(sorted(paddle.retained + (k,))))
+        rise[k] = float(check(dict(d, paddle=one))['pulse']['z']['reflector'].max()) - base
+    return {'pulse_every_paddle_mode': pulse, 'raising_paddle_mode': max(rise, key=rise.get)}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--out', type=Path, default=DEFAULT_OUT, help='plant file to write')
     args = parser.parse_args(argv)
     d = derive()
     c = check(d)
+    c.update(paddle_truncation(d, c))
     if c['eig'][0] <= 0:
         print(f'error: assembled mass matrix not positive definite ({c["eig"][0]:.3e})',
               file=sys.stderr)

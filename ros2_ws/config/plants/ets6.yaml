@@ -245,15 +245,18 @@ appendages:
         65 %, 35 %, 41 %, i.e. the dish moving on its arms, the dish moving on its arms, dish
         bending, dish bending. Retained of the 16 lowest computed (to 91 Hz): the modes whose
         quasi-static beam response to a body angular acceleration, max_ij |K_V,ik Omega_AR,jk| /
-        w_k^2, is at least 1 % of the largest mode's (shares 100 %, 32 %, 4.7 %, 2.3 %; the next,
-        at 27.8 Hz, 0.062 %). The dropped mode of largest effective mass, 19.3 kg at 20 Hz, hardly
-        moves the beam (|K_V| 2.0e-04); no dropped mode couples to the body more than 1.0 % of J
+        w_k^2, is at least 1 % of the largest mode's (shares 100 %, 33 %, 4.9 %, 2.8 %; the next,
+        at 27.8 Hz, 0.07 %). The dropped mode of largest effective mass, 19.3 kg at 20 Hz, hardly
+        moves the beam (|K_V| 8.1e-05); no dropped mode couples to the body more than 1.0 % of J
         about an axis (Omega_AR^2 / J_ii); their mass stays in the rigid body (body.inertia). The
         FE model's own frequencies, not tuned: all above the ADCS crossover (0.3 Hz) and the boom
         resonance (1-1.2 Hz) by far; the paper's Fig. 11 sweeps this rigidity. With these modes the
         paper's 1 N m, 0.4 s body torque moves the beam through the reflector modes (K_V xi) by at
-        most 4.2e-05, 4.4e-04, 1.1e-04 deg for a torque about x, y, z (linear model, body free, no
-        ADCS; computed by the script), far below the 0.001 deg budget.
+        most 4.2e-05, 4.2e-04, 1.1e-04 deg for a torque about x, y, z (linear model, body free, no
+        ADCS; computed by the script), far below the 0.001 deg budget. With all 12 computed paddle
+        modes instead of the 4 retained: 4.4e-05, 4.2e-04, 1.4e-04 deg (the wings' modes above 1
+        Hz, left out for the controllers' band, are near these reflector modes: the 4.21 Hz one, 19
+        % of the wing's mass or root inertia in a direction, raises the z figure by 26 %).
     damping:
       value: [0.005, 0.005, 0.005, 0.005]
       unit: "1"
@@ -292,7 +295,7 @@ appendages:
         (sum r_i x m_i phi_i + I_i sigma_i), body axes; Omega_AR = H + (O_A x) P does not depend on
         O_A (Eq. 17; tests/test_ets6_plant.py).
     beam_sensitivity:
-      value: [[5.461178e-06, -0.2961328, 0.2447311, 1.955675e-05], [-0.1838311, -6.489171e-07, -5.00941e-05, 0.2581131]]
+      value: [[5.455664e-06, -0.2958407, 0.2444046, 1.951819e-05], [-0.1762069, 1.113034e-06, -6.01987e-05, 0.302383]]
       unit: "rad kg^-0.5 m^-1"
       source: >-
         K_V, beam angles (rotations about body x, y; boresight +z) per modal coordinate, from the
@@ -300,14 +303,21 @@ appendages:
         is fitted by a rigid motion (translation t, rotation theta about the dish's centre of
         mass), weighted by the dish's FE consistent mass matrix (ribs, rim and the shell lumped by
         area): the rigid motion with the mode's linear and angular momentum of the dish; weighting
-        by the dish area instead (shell nodes only) changes K_V by at most 0.069 % of its largest
-        entry. With the feed image fixed to the body, the boresight moves by theta x z + (BDF/F)
-        delta_f, delta_f the displacement of the dish focus: the dish axis turning plus the focus
-        leaving the feed image (a lateral feed offset d steers the beam by -BDF d/F). BDF = 0.85,
-        between the values of Lo's formula (k = 0.36) for the 3.5 m offset aperture, 0.94, and for
-        its parent dish of 7.5 m, 0.80; F = 2.8 m. For a tilt alpha about the vertex this gives (1
-        + BDF) alpha = 1.85 alpha, i.e. 2 alpha times an effective factor 0.925; tilts about the
-        hinges also move the focus, which the second term adds.
+        by the dish area instead (shell nodes only) changes K_V by at most 0.047 % of its largest
+        entry. With the feed image fixed to the body, the boresight moves by theta x z + G delta_f,
+        delta_f the displacement of the dish focus: the dish axis turning plus the focus leaving
+        the feed image. G is the offset paraboloid's beam deviation matrix (first-order geometric
+        optics: the path change u . delta_f over the aperture, u from the focus to the surface
+        point, fitted by a tilt weighted by the illumination, parabolic on a pedestal with -10 dB
+        at the rim): F G = [[0.672, 0, 0.517], [0, 0.848, 0]] for x, y, z focus displacements, F =
+        2.8 m. The same computation for an axisymmetric dish gives Lo's BDF (k = 0.36: 0.943 for D
+        = 3.5 m, 0.802 for the 7.5 m parent) on both lateral axes; the offset dish sees its focus
+        39 deg off its axis, so its offset-plane (x) term is smaller and an axial displacement of
+        the focus steers the beam in that plane. Checks (tests/test_ets6_plant.py): the dish turned
+        about the prime focus turns the beam with it; turned by alpha about the aperture centre's
+        surface point, by 1.956 alpha about y and 1.740 alpha about x (the law of reflection at the
+        aperture centre: 2.000 and 1.774 alpha); rigid motions against the path lengths of the
+        moved paraboloid.
 subreflector:
   name: subreflector_boom
   axes:
@@ -472,8 +482,12 @@ subreflector:
       reflector's beam by BDF 2 t b/F: K_B = 0.85 x 2 x 0.577/2.8 = 0.3502 < 1. b from the
       subreflector intercepting the cone the dish subtends at its focus: b = (D_s/2)/tan(31.3 deg)
       = 0.577 m. Positive for the Gregorian geometry (apm_az turns the beam about +y, apm_el about
-      +x). Axial approximation: the subreflector axis is ~39 deg off z in the offset geometry,
-      which would lower K_B by its cosine; neglected.
+      +x). Axial approximation: the ray from the subreflector to the prime focus is 39 deg off z in
+      the offset geometry. With the image moving along 2 t b (a x u), u that ray, and the offset
+      reflector's beam deviation matrix (main_reflector beam_sensitivity) K_B would be 0.3492 for
+      apm_az (the image moves across the ray) and 0.2703 for apm_el (its axis, body x, is 39 deg
+      off normal to the ray; an el axis normal to it would give 0.349 as well); the axial value is
+      kept for both.
   gamma:
     value: 1.15592
     unit: "rad/m"
