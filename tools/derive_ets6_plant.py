@@ -1382,7 +1382,11 @@ def write_yaml(d: dict, c: dict, path: Path) -> int:
     w.q(4, 'tip_translation', mat(bm.tip_translation), 'kg^-0.5',
         'Phi_AS as a vector: Phi\' e x r_tip of the rocking modes. Along the displacement '
         f'directions (-x for apm_az, +y for apm_el) it is +{PHI_DISPLACEMENT} = Table 3 nominal; '
-        f'the z entry of mode 0 (-Phi\' x {BOOM_REACH_X} m) is a defocus, not seen by the beam.')
+        f'the z entry of mode 0 (-Phi\' x {BOOM_REACH_X} m) is taken for a defocus, not seen by '
+        'the beam (axial approximation: an axial shift of the focal image does steer the '
+        'offset dish\'s beam in its offset plane, the z column of the main reflector\'s beam '
+        'deviation matrix, F G_xz = '
+        f'{beam_deviation_matrix()[0, 2] * REFL_FOCAL_LENGTH:.3f}; not in Eq. 24\'s K_E).')
     w.q(4, 'tip_rotation', mat(bm.tip_rotation), 'rad kg^-0.5 m^-1',
         f'Phi\'_AS = {PHI_SLOPE} (Table 3 nominal) about y (mode 0, seen by apm_az) and about x '
         '(mode 1, seen by apm_el).')

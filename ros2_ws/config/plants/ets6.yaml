@@ -431,7 +431,9 @@ subreflector:
       source: >-
         Phi_AS as a vector: Phi' e x r_tip of the rocking modes. Along the displacement directions
         (-x for apm_az, +y for apm_el) it is +0.06 = Table 3 nominal; the z entry of mode 0 (-Phi'
-        x 0.9 m) is a defocus, not seen by the beam.
+        x 0.9 m) is taken for a defocus, not seen by the beam (axial approximation: an axial shift
+        of the focal image does steer the offset dish's beam in its offset plane, the z column of
+        the main reflector's beam deviation matrix, F G_xz = 0.517; not in Eq. 24's K_E).
     tip_rotation:
       value: [[0.0, -0.157], [-0.157, 0.0], [0.0, 0.0]]
       unit: "rad kg^-0.5 m^-1"
