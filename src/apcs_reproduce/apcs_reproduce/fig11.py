@@ -58,63 +58,60 @@ def scaled_plant_data(data: dict, scale: float, name: str = REFLECTOR) -> dict:
     raise KeyError(f'plant has no appendage {name!r}')
 
 
-def pulse_response(data: dict, axis: int, duration: float = 6.0, start: float = 0.5,
-                   substeps: int = 10) -> dict:
+def pulse_responses(data: dict, axes=(0, 1, 2), duration: float = 6.0, start: float = 0.5,
+                    substeps: int = 10) -> dict[int, dict]:
     """The closed loop (real ADCS at its period T, stand-in ACS PD) under TORQUE_NM x
-    DURATION_S about body ``axis`` from ``start``; the plant is integrated (exact ZOH) and
-    sampled at T / ``substeps`` so that stiff reflectors' modes are resolved. Returns time [s],
-    K_V xi [rad] (n, 2), body angular acceleration [rad/s^2] (n, 3) and the quasi-static
-    K_V xi [rad] (n, 2) from the angular and linear accelerations."""
+    DURATION_S about each body axis of ``axes`` in turn from ``start``; the plant is built and
+    discretised once, integrated (exact ZOH) and sampled at T / ``substeps`` so that stiff
+    reflectors' modes are resolved. Returns, per axis: time [s], K_V xi [rad] (n, 2), body
+    angular acceleration [rad/s^2] (n, 3) and the quasi-static K_V xi [rad] (n, 2) from the
+    angular and linear accelerations."""
     from apcs_adcs.controller import AdcsController
     from apcs_adcs.design import DEFAULT_PARAMS, plant_from_data
-    from apcs_adcs.loop import AcsPd
-    from apcs_adcs.params import AXES, BEAM_AXES, load_params_file
+    from apcs_adcs.loop import AcsPd, discrete_plant
+    from apcs_adcs.params import load_params_file
     from apcs_dynamics.modal import coupling_coefficients
 
     plant = plant_from_data(data)
     params = load_params_file(DEFAULT_PARAMS)
     T = params.period
     h = T / substeps
+    dp = discrete_plant(plant, h, AcsPd())          # the stand-in ACS closed, held over h
     lin = plant.linear
-    Phi, Gamma = lin.discretize(h)
-    out = lin.outputs
-    ctrl = [lin.inputs.index(f'T_ctrl.{a}') for a in 'xyz']
-    drive = [lin.inputs.index(f'T_AS.{a}') for a in AXES]
-    dist = lin.inputs.index(f'T_dist.{"xyz"[axis]}')
-    body = [out.index(f'theta.{a}') for a in 'xyz'] + [out.index(f'omega.{a}') for a in 'xyz']
-    kp, kd = AcsPd().gains(plant.params.body.inertia)
-    Phi = Phi - Gamma[:, ctrl] @ np.hstack([np.diag(kp), np.diag(kd)]) @ lin.C[body]
-    C_meas = lin.C[[out.index(f'beam.{a}') for a in BEAM_AXES]
-                   + [out.index(f'theta_AS.{a}') for a in AXES]]
-    C_xi = lin.C[out.groups[f'xi.{REFLECTOR}'][0]]
-    C_omega = lin.C[body[3:]]
-    C_v = lin.C[[out.index(f'v.{a}') for a in 'xyz']]
+    C_xi = lin.C[lin.outputs.groups[f'xi.{REFLECTOR}'][0]]
+    C_omega = dp.C_body[3:]
+    C_v = lin.C[[lin.outputs.index(f'v.{a}') for a in 'xyz']]
     app = next(a for a in plant.params.appendages if a.name == REFLECTOR)
     omega_at, omega_ar = coupling_coefficients(app.momenta, app.dcm_BA, app.origin_B)  # Eq. 16
     ticks = int(round(duration / T))
     on = (int(round(start / h)), int(round((start + DURATION_S) / h)))
-    controller = AdcsController(params)
-    x = np.zeros(Phi.shape[0])
     samples = ticks * substeps + 1
-    xi = np.zeros((samples, C_xi.shape[0]))
-    omega = np.zeros((samples, 3))
-    v = np.zeros((samples, 3))
-    n = 0
-    for _ in range(ticks):
-        y = C_meas @ x
-        drive_torque = Gamma[:, drive] @ controller.step(y[:2], y[2:], np.zeros(2))
-        for _ in range(substeps):
-            xi[n], omega[n], v[n] = C_xi @ x, C_omega @ x, C_v @ x
-            x = Phi @ x + drive_torque
-            if on[0] <= n < on[1]:
-                x = x + Gamma[:, dist] * TORQUE_NM
-            n += 1
-    xi[n], omega[n], v[n] = C_xi @ x, C_omega @ x, C_v @ x
-    alpha = np.gradient(omega, h, axis=0)
-    accel = np.gradient(v, h, axis=0)
-    quasi_xi = -(alpha @ omega_ar + accel @ omega_at) / app.omega ** 2
-    return {'time': np.arange(samples) * h, 'deviation': xi @ app.beam_sensitivity.T,
-            'alpha': alpha, 'quasi_static': quasi_xi @ app.beam_sensitivity.T}
+    results = {}
+    for axis in axes:
+        controller = AdcsController(params)
+        kick = dp.G_dist[:, axis] * TORQUE_NM
+        x = np.zeros(dp.Phi.shape[0])
+        xi = np.zeros((samples, C_xi.shape[0]))
+        omega = np.zeros((samples, 3))
+        v = np.zeros((samples, 3))
+        n = 0
+        for _ in range(ticks):
+            y = dp.C_meas @ x
+            drive_torque = dp.G_drive @ controller.step(y[:2], y[2:], np.zeros(2))
+            for _ in range(substeps):
+                xi[n], omega[n], v[n] = C_xi @ x, C_omega @ x, C_v @ x
+                x = dp.Phi @ x + drive_torque
+                if on[0] <= n < on[1]:
+                    x = x + kick
+                n += 1
+        xi[n], omega[n], v[n] = C_xi @ x, C_omega @ x, C_v @ x
+        alpha = np.gradient(omega, h, axis=0)
+        accel = np.gradient(v, h, axis=0)
+        quasi_xi = -(alpha @ omega_ar + accel @ omega_at) / app.omega ** 2
+        results[axis] = {'time': np.arange(samples) * h,
+                         'deviation': xi @ app.beam_sensitivity.T, 'alpha': alpha,
+                         'quasi_static': quasi_xi @ app.beam_sensitivity.T}
+    return results
 
 
 def peak_deg(vectors: np.ndarray) -> float:
@@ -127,9 +124,9 @@ def sweep(scales, axes=(0, 1, 2), plant: Path = PLANT) -> dict:
     peaks = np.zeros((len(scales), len(axes)))
     quasi = np.zeros_like(peaks)
     for i, s in enumerate(scales):
-        varied = scaled_plant_data(data, s)
+        responses = pulse_responses(scaled_plant_data(data, s), axes)
         for j, axis in enumerate(axes):
-            r = pulse_response(varied, axis)
+            r = responses[axis]
             peaks[i, j] = peak_deg(r['deviation'])
             quasi[i, j] = peak_deg(r['quasi_static'])
     nominal = next(a for a in data['appendages'] if a['name'] == REFLECTOR)
