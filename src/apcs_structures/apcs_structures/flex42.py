@@ -300,6 +300,18 @@ def _sparse(reader: _Reader, section: str, names: tuple[str, ...], kinds: str,
     return entries
 
 
+def _shape_block(reader: _Reader, title: str, place: str, n: int, count: int):
+    """A mode-shape block: its title, then the PSI and THETA sparse sections of ``count``
+    places ('joint' or 'node') for ``n`` modes."""
+    names = ('mode', place, 'axis', 'value')
+    reader.header(title)
+    reader.header('Non-zero Translation Mode Shape (PSI) Elements')
+    psi = _sparse(reader, f'{place} PSI', names, 'iiif', (n, count, 3))
+    reader.header('Non-zero Rotation Mode Shape (THETA) Elements')
+    theta = _sparse(reader, f'{place} THETA', names, 'iiif', (n, count, 3))
+    return psi, theta
+
+
 def _shape_array(entries: dict, count: int, n: int) -> np.ndarray:
     array = np.zeros((count, 3, n))
     for (mode, place, axis), (value, _) in entries.items():
@@ -393,18 +405,10 @@ def read_flex42(path, node_count: int | None = None,
             raise reader.error(line, f'{count} analysis node locations, but node_count = '
                                f'{node_count}')
         node_count = count
-    shape_names = ('mode', 'joint', 'axis', 'value')
-    reader.header('Joint Node Mode Shapes')
-    reader.header('Non-zero Translation Mode Shape (PSI) Elements')
-    joint_psi = _sparse(reader, 'joint PSI', shape_names, 'iiif', (n, joint_count, 3))
-    reader.header('Non-zero Rotation Mode Shape (THETA) Elements')
-    joint_theta = _sparse(reader, 'joint THETA', shape_names, 'iiif', (n, joint_count, 3))
-    shape_names = ('mode', 'node', 'axis', 'value')
-    reader.header('Analysis Node Mode Shapes')
-    reader.header('Non-zero Translation Mode Shape (PSI) Elements')
-    node_psi = _sparse(reader, 'node PSI', shape_names, 'iiif', (n, node_count, 3))
-    reader.header('Non-zero Rotation Mode Shape (THETA) Elements')
-    node_theta = _sparse(reader, 'node THETA', shape_names, 'iiif', (n, node_count, 3))
+    joint_psi, joint_theta = _shape_block(reader, 'Joint Node Mode Shapes', 'joint', n,
+                                          joint_count)
+    node_psi, node_theta = _shape_block(reader, 'Analysis Node Mode Shapes', 'node', n,
+                                        node_count)
     entries, lines, matrices = {}, {}, {}
     for symbol, label in (('Mf', 'mass matrix'), ('Kf', 'stiffness matrix'),
                           ('Cf', 'damping matrix')):
