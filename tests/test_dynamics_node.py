@@ -222,3 +222,34 @@ def test_a_slow_observer_holds_the_run_within_its_progress_window(tmp_path):
     assert leads, run.output[-3000:]
     # /clock t is published only once t - 10 ms was within the window of the reported progress
     assert max(leads) <= 50_000_000 + 10_000_000
+
+
+def test_with_sim_time_the_dynamics_sets_its_own_clock_instead_of_taking_its_clock_back():
+    from apcs_common.environment import ensure_dds_environment
+    ensure_dds_environment()
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from apcs_dynamics.ros.node import DynamicsNode
+    from launching import domain_id
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id())
+    try:
+        node = DynamicsNode(context=context, parameter_overrides=[
+            Parameter('use_sim_time', value=True),
+            Parameter('plant_file', value=str(REPO / 'ros2_ws/config/plants/apparatus1.yaml')),
+            Parameter('input_topics', Parameter.Type.STRING_ARRAY, ['disturbance/torque']),
+            Parameter('input_periods', value=[0.01]), Parameter('input_limits', value=[1.0])])
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        executor.spin_once(timeout_sec=0.1)
+        readers = {info.node_name for info in node.get_subscriptions_info_by_topic('/clock')}
+        assert 'dynamics' not in readers             # no subscription to its own /clock
+        assert node.get_clock().ros_time_is_active
+        assert node.get_clock().now().nanoseconds == 0    # t = 0 published, clock set
+        node._integrate_to(30_000_000)                    # 30 ms, /clock every 10 ms
+        assert node.get_clock().now().nanoseconds == 30_000_000
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)

@@ -84,6 +84,8 @@ class SensorModel:
         self._range = np.array(params.range)
         self._q = np.array(params.quantization)
         self._q_on = self._q > 0
+        self._any_q = bool(self._q_on.any())
+        self._low = -self._range
         self._q_div = np.where(self._q_on, self._q, 1.0)
         self._period = params.period_ns
         self._latency = params.latency_ns
@@ -160,8 +162,9 @@ class SensorModel:
         if Fault.BIAS_STEP in faults:
             y = y + self._bias_step
         y = y + self._sigma * self._rng.standard_normal(self.params.size)
-        y = np.clip(y, -self._range, self._range)
-        y = np.where(self._q_on, self._q * np.rint(y / self._q_div), y)
+        y = np.minimum(np.maximum(y, self._low), self._range)    # np.clip, without its wrapper
+        if self._any_q:
+            y = np.where(self._q_on, self._q * np.rint(y / self._q_div), y)
         if Fault.STUCK in faults:
             if self._stuck_value is None:
                 self._stuck_value = y if self._last_value is None else self._last_value

@@ -18,7 +18,8 @@ from rcl_interfaces.msg import ParameterDescriptor
 from sensor_msgs.msg import Imu
 
 from apcs_common.lockstep import TickGate, format_time, period_ns
-from apcs_common.ros.convert import diagnostic_array, stamp_ns, vector3_stamped
+from apcs_common.ros import wire
+from apcs_common.ros.convert import diagnostic_array, stamp_ns
 from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
@@ -49,11 +50,11 @@ class AcsNode(BusNode):
         self._torque_pub = self.create_publisher(Vector3Stamped, 'acs/torque', LOCKSTEP_QOS)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                       DIAGNOSTICS_QOS)
-        self.create_subscription(Vector3Stamped, ATTITUDE,
-                                 lambda msg: self._on_input(ATTITUDE, msg, attitude_rad),
-                                 LOCKSTEP_QOS)
-        self.create_subscription(Imu, GYRO, lambda msg: self._on_input(GYRO, msg, rate_rad_s),
-                                 LOCKSTEP_QOS)
+        self.create_reader(Vector3Stamped, ATTITUDE,
+                           lambda msg: self._on_input(ATTITUDE, msg, attitude_rad),
+                           LOCKSTEP_QOS, on_error=self._on_wire_error)
+        self.create_reader(Imu, GYRO, lambda msg: self._on_input(GYRO, msg, rate_rad_s),
+                           LOCKSTEP_QOS, on_error=self._on_wire_error)
         text = (f'started: {ATTITUDE} + {GYRO} -> acs/torque every '
                 f'{self._params.period:g} s')
         self._report(self.get_clock().now().nanoseconds,
@@ -67,10 +68,16 @@ class AcsNode(BusNode):
             additional_constraints=f'unit: {unit}', dynamic_typing=True, read_only=True)
         return self.declare_parameter(name, DEFAULTS[name], descriptor).value
 
+    def _on_wire_error(self, topic: str, error: Exception) -> None:
+        text = f'{topic}: message dropped: {error}'
+        self.get_logger().error(text)
+        self._report(self.get_clock().now().nanoseconds, [('ERROR', topic, text, None)])
+
     def _on_input(self, topic: str, msg, convert) -> None:
         for t_ns, inputs in self._gate.add(topic, stamp_ns(msg.header), convert(msg)):
             torque = self._controller.step(inputs[ATTITUDE], inputs[GYRO])
-            self._torque_pub.publish(vector3_stamped(t_ns, TORQUE_FRAME, torque))
+            self._torque_pub.publish(wire.vector3_stamped(t_ns, TORQUE_FRAME,
+                                                         [float(v) for v in torque]))
             self._report_status(t_ns, self._controller.info)
 
     def _report_status(self, t_ns: int, info: StepInfo) -> None:

@@ -8,7 +8,8 @@ import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from sensor_msgs.msg import JointState
 
-from apcs_common.ros.convert import joint_state, joint_values, vector3_array
+from apcs_common.ros import wire
+from apcs_common.ros.convert import joint_values, vector3_array
 
 from ..params import AXES
 
@@ -29,6 +30,8 @@ def apm_angles(msg: JointState) -> np.ndarray:
     return joint_values(msg, 'position', AXES)
 
 
-def torque_message(t_ns: int, torque: Sequence[float]) -> JointState:
-    """adcs/torque stamped ``t_ns``: names apm_az, apm_el, the torques [N m] in effort."""
-    return joint_state(t_ns, AXES, effort=torque, frame_id=TORQUE_FRAME)
+def torque_message(t_ns: int, torque: Sequence[float]) -> bytes:
+    """adcs/torque stamped ``t_ns`` (its CDR, apcs_common.ros.wire): names apm_az, apm_el, the
+    torques [N m] in effort."""
+    return wire.joint_state(t_ns, AXES, effort=[float(v) for v in torque],
+                            frame_id=TORQUE_FRAME)

@@ -17,8 +17,8 @@ from rcl_interfaces.msg import ParameterDescriptor
 from sensor_msgs.msg import JointState
 
 from apcs_common.lockstep import TickGate, format_time, period_ns
-from apcs_common.ros.convert import (diagnostic_array, joint_state, joint_values, stamp_ns,
-                                     vector3_array)
+from apcs_common.ros import wire
+from apcs_common.ros.convert import diagnostic_array, joint_values, stamp_ns, vector3_array
 from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.log import log_at
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
@@ -47,10 +47,15 @@ class MirrorPdNode(BusNode):
         self._condition = 'OK'
         self._torque_pub = self.create_publisher(JointState, 'adcs/torque', LOCKSTEP_QOS)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
-        self._apm_sub = self.create_subscription(JointState, APM, self._on_apm, LOCKSTEP_QOS)
-        self._command_sub = self.create_subscription(Vector3Stamped, COMMAND, self._on_command,
-                                                     LOCKSTEP_QOS)
+        self._apm_sub = self.create_reader(JointState, APM, self._on_apm, LOCKSTEP_QOS,
+                                           on_error=self._on_wire_error)
+        self._command_sub = self.create_reader(Vector3Stamped, COMMAND, self._on_command,
+                                               LOCKSTEP_QOS, on_error=self._on_wire_error)
         self._diagnose(0, 'OK', 'started', self._params.to_mapping())
+
+    def _on_wire_error(self, topic: str, error: Exception) -> None:
+        self._diagnose(self.get_clock().now().nanoseconds, 'ERROR',
+                       f'{topic}: message dropped: {error}', {'topic': topic})
 
     def _on_apm(self, msg: JointState) -> None:
         t = stamp_ns(msg.header)
@@ -68,8 +73,8 @@ class MirrorPdNode(BusNode):
     def _add(self, topic: str, t_ns: int, value: float) -> None:
         for tick, inputs in self._gate.add(topic, t_ns, value):
             torque = self._controller.step(inputs[APM], inputs[COMMAND])
-            self._torque_pub.publish(joint_state(tick, (self._params.joint,), effort=[torque],
-                                                 frame_id='apm'))
+            self._torque_pub.publish(wire.joint_state(tick, (self._params.joint,),
+                                                      effort=[float(torque)], frame_id='apm'))
             c = self._controller
             condition = 'WARN' if (c.saturated or c.held) else 'OK'
             if condition != self._condition:

@@ -52,13 +52,19 @@ class AdcsNode(BusNode):
         self._condition = ('OK', 'running')
         self._torque_pub = self.create_publisher(JointState, 'adcs/torque', LOCKSTEP_QOS)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
-        self._rf_sub = self.create_subscription(Vector3Stamped, RF, self._on_rf, LOCKSTEP_QOS)
-        self._apm_sub = self.create_subscription(JointState, APM, self._on_apm, LOCKSTEP_QOS)
-        self._command_sub = self.create_subscription(Vector3Stamped, COMMAND, self._on_command,
-                                                     LOCKSTEP_QOS)
+        self._rf_sub = self.create_reader(Vector3Stamped, RF, self._on_rf, LOCKSTEP_QOS,
+                                          on_error=self._on_wire_error)
+        self._apm_sub = self.create_reader(JointState, APM, self._on_apm, LOCKSTEP_QOS,
+                                           on_error=self._on_wire_error)
+        self._command_sub = self.create_reader(Vector3Stamped, COMMAND, self._on_command,
+                                               LOCKSTEP_QOS, on_error=self._on_wire_error)
         self._diagnose(0, 'OK', 'started', self._params.to_mapping())
         self.get_logger().info(f'adcs: period {self._params.period} s, inputs {RF}, {APM}, '
                                f'{COMMAND}; output adcs/torque')
+
+    def _on_wire_error(self, topic: str, error: Exception) -> None:
+        self._diagnose(self.get_clock().now().nanoseconds, 'ERROR',
+                       f'{topic}: message dropped: {error}', {'topic': topic})
 
     def _on_rf(self, msg: Vector3Stamped) -> None:
         self._add(RF, stamp_ns(msg.header), beam_xy(msg))

@@ -14,7 +14,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 
 from apcs_common.errors import ConfigurationError
-from apcs_common.ros.convert import time_msg
+from apcs_common.ros import wire
 from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
@@ -56,7 +56,7 @@ class RecorderNode(BusNode):
         self._bag.write(topic, stamp, data)
         if topic == '/clock':
             self._clock = stamp
-            self._progress.publish(Clock(clock=time_msg(stamp)))
+            self._progress.publish(wire.clock(stamp))
 
     def destroy_node(self):
         self._bag.close()

@@ -13,7 +13,8 @@ from rosgraph_msgs.msg import Clock
 
 from apcs_common.errors import ConfigurationError
 from apcs_common.lockstep import TickGate, period_ns
-from apcs_common.ros.convert import diagnostic_array, stamp_ns, time_ns, vector3_stamped
+from apcs_common.ros import wire
+from apcs_common.ros.convert import diagnostic_array, stamp_ns, time_ns
 from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import run_node
@@ -35,10 +36,10 @@ class ScenarioNode(BusNode):
         self._pubs = {topic: self.create_publisher(Vector3Stamped, topic, LOCKSTEP_QOS)
                       for topic in ('disturbance/torque', 'adcs/command')}
         if tick_topic == '/clock':
-            self.create_subscription(Clock, '/clock', lambda m: self._on_tick(time_ns(m.clock)),
-                                     LOCKSTEP_QOS)
+            self.create_reader(Clock, '/clock', lambda m: self._on_tick(time_ns(m.clock)),
+                               LOCKSTEP_QOS)
         else:
-            self.create_subscription(Vector3Stamped, tick_topic, lambda m: self._on_tick(
+            self.create_reader(Vector3Stamped, tick_topic, lambda m: self._on_tick(
                 stamp_ns(m.header)), LOCKSTEP_QOS)
         diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
         diagnostics.publish(diagnostic_array(0, self.get_name(), [
@@ -50,7 +51,8 @@ class ScenarioNode(BusNode):
             for topic, pub in self._pubs.items():
                 frame = 'body' if topic == 'disturbance/torque' else 'beam'
                 value = self._scenario.value(topic, tick)
-                pub.publish(vector3_stamped(tick, frame, (*value, 0.0)[:3]))
+                pub.publish(wire.vector3_stamped(tick, frame, [float(v) for v in
+                                                               (*value, 0.0)[:3]]))
 
 
 def main(args=None) -> int:

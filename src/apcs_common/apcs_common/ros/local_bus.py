@@ -20,12 +20,15 @@ register with the bus:
   publisher has more matched DDS readers than the topic has subscriptions on the bus. Readers
   the bus does not deliver to count as outside readers: other processes, plain rclpy nodes in
   this process, and callbacks that take a MessageInfo (these bypass the bus and read DDS).
-  A ``raw`` subscription of a BusNode (the recorder's) is on the bus: it gets the message
-  serialised in the publishing process (``rclpy.serialization.serialize_message``, the rmw's
-  own CDR, with its padding zeroed and its length cut as a DDS publish has them: ``cdr.py``),
-  the bytes DDS would have carried. rclpy's own subscriptions go through the node,
-  so a TimeSource's
-  ``/clock`` subscription is on the bus like any other. A bus subscription whose QoS does not
+  A publisher may publish a message or its CDR bytes (``wire.py``; rclpy's ``publish``
+  takes both), a subscription may be typed or ``raw``: the bus converts once per message
+  when a subscriber wants the other form. A ``raw`` subscriber (a reader made by
+  ``create_reader``, the recorder) of a published message gets it serialised in the
+  publishing process (``rclpy.serialization.serialize_message``, the rmw's own CDR, with its
+  padding zeroed and its length cut as a DDS publish has them: ``cdr.py``), the bytes DDS
+  would have carried; a typed subscriber of published bytes gets ``wire.message``'s
+  (``deserialize_message``'s) message. rclpy's own subscriptions go through the node, so a
+  TimeSource's ``/clock`` subscription is on the bus like any other. A bus subscription whose QoS does not
   match the publisher's is not matched over DDS but still counted: an outside reader of that
   topic is then missed in 'matched' mode (apcs's publishers and subscriptions use the same
   profiles).
@@ -39,7 +42,7 @@ register with the bus:
 - ``destroy_subscription`` takes the subscription off the bus (with what was queued for it),
   ``destroy_publisher`` accepts the publisher ``create_publisher`` returned.
 
-Without a bus (one process per node) ``BusNode`` is rclpy's Node, unchanged.
+Without a bus (one process per node) ``BusNode`` is rclpy's Node, plus ``create_reader``.
 """
 
 from __future__ import annotations
@@ -50,7 +53,9 @@ from collections import Counter, defaultdict, deque
 from collections.abc import Callable
 
 from rclpy.node import Node
+from rclpy.serialization import serialize_message
 
+from . import wire
 from .cdr import canonical
 
 DDS_MODES = ('always', 'matched')
@@ -64,7 +69,8 @@ class LocalBus:
         if dds not in DDS_MODES:
             raise ValueError(f'local bus dds mode {dds!r}, expected one of {DDS_MODES}')
         self.dds = dds
-        self._subscribers: dict[str, list[Callable]] = defaultdict(list)
+        # topic -> [(delivery, raw)]: raw deliveries take CDR bytes, the others messages
+        self._subscribers: dict[str, list[tuple[Callable, bool]]] = defaultdict(list)
         self._published: Counter[str] = Counter()     # topic -> live publishers in the process
         self._queue: deque = deque()
         self._history: dict[str, deque] = {}
@@ -92,8 +98,7 @@ class LocalBus:
 
     def _remove(self, topic: str, delivery: Callable) -> None:
         subscribers = self._subscribers[topic]
-        if delivery in subscribers:
-            subscribers.remove(delivery)
+        subscribers[:] = [entry for entry in subscribers if entry[0] is not delivery]
         kept = [item for item in self._queue if item[0] is not delivery]
         self._queue.clear()                 # in place: dispatch() may be draining this deque
         self._queue.extend(kept)
@@ -109,12 +114,23 @@ class _LocalPublisher:
         self._topic = topic
 
     def publish(self, msg) -> None:
+        """Publish ``msg``: an rclpy message of the publisher's type, or its CDR bytes."""
         bus = self._bus
         queue = bus._queue
-        for callback in self._subscribers:
-            queue.append((callback, msg))
+        data = msg if isinstance(msg, bytes) else None
+        typed = None if data is not None else msg
+        for callback, raw in self._subscribers:
+            if raw:
+                if data is None:
+                    data = canonical(typed, serialize_message(typed))
+                queue.append((callback, data))
+            else:
+                if typed is None:
+                    typed = wire.message(self._publisher.msg_type, data)
+                queue.append((callback, typed))
         if not bus.spinning:          # before the spin: kept for subscriptions made later
-            bus._history.setdefault(self._topic, deque(maxlen=HISTORY)).append(msg)
+            bus._history.setdefault(self._topic, deque(maxlen=HISTORY)).append(
+                (self._publisher.msg_type, msg))
         if self._bus.dds == 'always' or \
                 self._publisher.get_subscription_count() > len(self._subscribers):
             self._publisher.publish(msg)
@@ -134,8 +150,11 @@ def current() -> LocalBus | None:
     return _bus
 
 
-def _serialized(callback: Callable, serialize: Callable, msg) -> None:
-    callback(canonical(msg, serialize(msg)))
+def _form(msg_type, msg, raw: bool):
+    """``msg`` (a message or its CDR) in the form a raw or a typed subscriber takes."""
+    if isinstance(msg, bytes):
+        return msg if raw else wire.message(msg_type, msg)
+    return canonical(msg, serialize_message(msg)) if raw else msg
 
 
 def _takes_message_info(callback: Callable) -> bool:
@@ -185,16 +204,11 @@ class BusNode(Node):
             return super().create_subscription(msg_type, topic, callback, qos_profile,
                                                **kwargs)
         name = self.resolve_topic_name(topic)
-        if kwargs.get('raw'):
-            # a raw reader (the recorder) gets the CDR bytes DDS would have carried: the
-            # message serialised here, by the same rmw type support as a DDS publish
-            from rclpy.serialization import serialize_message
-            delivery = functools.partial(_serialized, callback, serialize_message)
-        else:
-            delivery = functools.partial(callback)  # this subscription's own entry on the bus
-        bus._subscribers[name].append(delivery)
-        for msg in bus._history.get(name, ()):     # published before this subscription
-            bus._queue.append((delivery, msg))
+        raw = bool(kwargs.get('raw'))
+        delivery = functools.partial(callback)      # this subscription's own entry on the bus
+        bus._subscribers[name].append((delivery, raw))
+        for published_type, msg in bus._history.get(name, ()):  # published before it
+            bus._queue.append((delivery, _form(published_type, msg, raw)))
         published = bus._published
 
         def from_dds(msg, name=name, callback=callback):
@@ -204,6 +218,26 @@ class BusNode(Node):
                                                    **kwargs)
         self._bus_entries()[subscription] = (bus, name, delivery)
         return subscription
+
+    def create_reader(self, msg_type, topic, callback, qos_profile, on_error=None, **kwargs):
+        """A raw subscription whose ``callback`` gets each message as a ``wire`` view (the
+        fast path of the lock-step topics: no rclpy message conversion). A payload that does
+        not decode is not delivered: ``on_error(topic, WireError)`` is called, by default an
+        ERROR in the log naming the topic and the defect."""
+        decode = wire.decoder(msg_type)
+        report = on_error or self._log_wire_error
+
+        def read(data: bytes, topic=topic) -> None:
+            try:
+                view = decode(data)
+            except wire.WireError as exc:
+                report(topic, exc)
+                return
+            callback(view)
+        return self.create_subscription(msg_type, topic, read, qos_profile, raw=True, **kwargs)
+
+    def _log_wire_error(self, topic: str, error: Exception) -> None:
+        self.get_logger().error(f'{self.resolve_topic_name(topic)}: message dropped: {error}')
 
     def destroy_subscription(self, subscription) -> bool:
         entry = self._bus_entries().pop(subscription, None)

@@ -14,15 +14,16 @@ import time
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.parameter import Parameter
+from rclpy.time import Time as RosTime
 from rosgraph_msgs.msg import Clock as ClockMsg
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray
 
 from apcs_common.lockstep import format_time, period_ns, seconds_to_ns
-from apcs_common.ros.convert import (diagnostic_array, joint_values, stamp_ns, time_msg,
-                                     time_ns, vector3_array)
+from apcs_common.ros import wire
+from apcs_common.ros.convert import diagnostic_array, joint_values, stamp_ns, time_ns, vector3_array
 from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.log import log_at
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
@@ -111,6 +112,7 @@ class DynamicsNode(BusNode):
         self.exit_code: int | None = None
         self._wall_start: float | None = None     # wall time when t = 0 was left
 
+        self._sets_own_clock = self._drop_own_clock_subscription()
         pub = self.create_publisher
         self._clock_pub = pub(ClockMsg, '/clock', LOCKSTEP_QOS)
         self._diag_pub = pub(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
@@ -120,18 +122,17 @@ class DynamicsNode(BusNode):
             'apm': pub(JointState, 'truth/apm', LOCKSTEP_QOS),
             'beam': pub(Vector3Stamped, 'truth/beam', LOCKSTEP_QOS),
             'modes': pub(Float64MultiArray, 'truth/modes', LOCKSTEP_QOS)}
-        self._mode_layout = [MultiArrayDimension(label=name, size=1, stride=1)
-                             for name in self._sim.mode_names]
+        self._mode_layout = [(name, 1, 1) for name in self._sim.mode_names]
         # lock-step takes only the required inputs (an input applied whenever it arrives would
         # make the run depend on timing); real-time takes every command topic
         listened = topics if self._mode == 'lockstep' else list(COMMANDS)
         for topic in listened:
             kind = COMMANDS[topic][0]
-            self.create_subscription(kind, topic, lambda msg, t=topic: self._on_command(t, msg),
-                                     LOCKSTEP_QOS)
+            self.create_reader(kind, topic, lambda msg, t=topic: self._on_command(t, msg),
+                               LOCKSTEP_QOS, on_error=self._on_wire_error)
         for topic in self._progress:
-            self.create_subscription(ClockMsg, topic,
-                                     lambda msg, t=topic: self._on_progress(t, msg), LOCKSTEP_QOS)
+            self.create_reader(ClockMsg, topic, lambda msg, t=topic: self._on_progress(t, msg),
+                               LOCKSTEP_QOS, on_error=self._on_wire_error)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._wall0 = time.monotonic()
         if self._mode == 'lockstep':
@@ -143,6 +144,18 @@ class DynamicsNode(BusNode):
         self._publish_truth()
         if self._mode == 'lockstep':
             self._advance()
+
+    def _drop_own_clock_subscription(self) -> bool:
+        """With use_sim_time, rclpy's TimeSource subscribes the node to /clock; the dynamics
+        publishes /clock, so it sets its clock itself each time it publishes instead of
+        taking its own message back (one delivery per tick saved). True if it did so."""
+        source = getattr(self, '_time_source', None)
+        subscription = getattr(source, '_clock_sub', None)
+        if source is None or not source.ros_time_is_active or subscription is None:
+            return False
+        self.destroy_subscription(subscription)
+        source._clock_sub = None
+        return True
 
     def _declare(self, name, default, description, unit):
         text = f'{description} [{unit}]' if unit else description
@@ -158,6 +171,9 @@ class DynamicsNode(BusNode):
         if problem:
             self._diagnose('ERROR', topic, f'rejected {self._name(topic)}: {problem}')
         self._advance()
+
+    def _on_wire_error(self, topic: str, error: Exception) -> None:
+        self._diagnose('ERROR', topic, f'rejected a message on {self._name(topic)}: {error}')
 
     def _apply(self, topic: str, msg, stamp: int) -> None:
         """Validate and apply one command; a bad one is reported and not integrated."""
@@ -209,7 +225,7 @@ class DynamicsNode(BusNode):
                 return
             self._publish_truth()
 
-    def _on_progress(self, topic: str, msg: ClockMsg) -> None:
+    def _on_progress(self, topic: str, msg: wire.Clock) -> None:
         self._progress[topic] = max(self._progress[topic], time_ns(msg.clock))
         self._advance()
 
@@ -302,38 +318,27 @@ class DynamicsNode(BusNode):
         due = [name for name, period in self._publish_periods.items() if t % period == 0]
         if not due:
             return
-        stamp = time_msg(t)
         truth = self._sim.truth() if due != ['clock'] else None
         for name in due:
             if name == 'clock':
-                self._clock_pub.publish(ClockMsg(clock=stamp))
+                self._clock_pub.publish(wire.clock(t))
+                if self._sets_own_clock:
+                    self.get_clock().set_ros_time_override(RosTime(nanoseconds=t))
             else:
-                self._truth_pubs[name].publish(self._truth_message(name, truth, stamp))
+                self._truth_pubs[name].publish(self._truth_message(name, truth, t))
 
-    def _truth_message(self, name, truth, stamp):
+    def _truth_message(self, name: str, truth, t: int) -> bytes:
+        """The CDR of truth/<name> stamped t (apcs_common.ros.wire)."""
         if name == 'attitude':
-            msg = QuaternionStamped()
-            msg.header.frame_id = 'reference'
-            q = msg.quaternion
-            q.x, q.y, q.z, q.w = (float(v) for v in truth.attitude)
-        elif name in ('rate', 'beam'):
-            msg = Vector3Stamped()
-            msg.header.frame_id = 'body' if name == 'rate' else 'beam'
-            values = truth.rate if name == 'rate' else (*truth.beam, 0.0)
-            msg.vector.x, msg.vector.y, msg.vector.z = (float(v) for v in values)
-        elif name == 'apm':
-            msg = JointState()
-            msg.header.frame_id = 'apm'
-            msg.name = list(self._sim.drive_axes)
-            msg.position = [float(v) for v in truth.apm_angle]
-            msg.velocity = [float(v) for v in truth.apm_rate]
-        else:
-            msg = Float64MultiArray()
-            msg.layout.dim = self._mode_layout
-            msg.data = [float(v) for v in truth.modes]
-            return msg
-        msg.header.stamp = stamp
-        return msg
+            return wire.quaternion_stamped(t, 'reference', truth.attitude.tolist())
+        if name == 'rate':
+            return wire.vector3_stamped(t, 'body', truth.rate.tolist())
+        if name == 'beam':
+            return wire.vector3_stamped(t, 'beam', (*truth.beam.tolist(), 0.0))
+        if name == 'apm':
+            return wire.joint_state(t, self._sim.drive_axes, truth.apm_angle.tolist(),
+                                    truth.apm_rate.tolist(), frame_id='apm')
+        return wire.float64_multi_array(self._mode_layout, truth.modes.tolist())
 
     def _diagnose(self, level: str, name: str, message: str) -> None:
         log_at(self.get_logger(), level, message)

@@ -9,8 +9,8 @@ import numpy as np
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 from sensor_msgs.msg import Imu, JointState
 
-from apcs_common.ros.convert import joint_state, joint_values, time_msg, vector3_array, \
-    vector3_stamped
+from apcs_common.ros import wire
+from apcs_common.ros.convert import joint_values, vector3_array
 
 from ..attitude import euler_321
 from ..model import Measurement
@@ -28,8 +28,8 @@ class Codec(NamedTuple):
     output_type: type
     truth: Callable[[Any], np.ndarray]
     """truth message -> truth vector of the model (raises ValueError on a malformed one)"""
-    output: Callable[[Measurement, SensorParams], Any]
-    """measurement -> message stamped with its tick"""
+    output: Callable[[Measurement, SensorParams], bytes]
+    """measurement -> the CDR of its message, stamped with its tick (apcs_common.ros.wire)"""
 
 
 def earth_truth(msg: QuaternionStamped) -> np.ndarray:
@@ -38,22 +38,21 @@ def earth_truth(msg: QuaternionStamped) -> np.ndarray:
     return euler_321((q.x, q.y, q.z, q.w))
 
 
-def earth_output(m: Measurement, params: SensorParams) -> Vector3Stamped:
-    return vector3_stamped(m.t_ns, 'body', m.value)
+def earth_output(m: Measurement, params: SensorParams) -> bytes:
+    return wire.vector3_stamped(m.t_ns, 'body', m.value.tolist())
 
 
-def gyro_output(m: Measurement, params: SensorParams) -> Imu:
-    """angular_velocity [rad/s], its covariance diag(noise^2); orientation and linear
-    acceleration marked absent (covariance[0] = -1, sensor_msgs/Imu convention)."""
-    msg = Imu()
-    msg.header.stamp = time_msg(m.t_ns)
-    msg.header.frame_id = 'body'
-    v = msg.angular_velocity
-    v.x, v.y, v.z = (float(x) for x in m.value)
-    msg.angular_velocity_covariance = np.diag(np.square(params.noise)).ravel()
-    msg.orientation_covariance[0] = -1.0
-    msg.linear_acceleration_covariance[0] = -1.0
-    return msg
+ABSENT = (-1.0,) + (0.0,) * 8       # covariance of a field the message does not carry
+ZERO3 = (0.0, 0.0, 0.0)
+IDENTITY = (0.0, 0.0, 0.0, 1.0)     # geometry_msgs/Quaternion's default
+
+
+def gyro_output(m: Measurement, params: SensorParams) -> bytes:
+    """sensor_msgs/Imu: angular_velocity [rad/s], its covariance diag(noise^2); orientation
+    and linear acceleration marked absent (covariance[0] = -1, sensor_msgs/Imu convention)."""
+    covariance = np.diag(np.square(params.noise)).ravel().tolist()
+    return wire.imu(m.t_ns, 'body', IDENTITY, ABSENT, m.value.tolist(),
+                    covariance, ZERO3, ABSENT)
 
 
 def rf_truth(msg: Vector3Stamped) -> np.ndarray:
@@ -61,8 +60,9 @@ def rf_truth(msg: Vector3Stamped) -> np.ndarray:
     return vector3_array(msg)[:2]
 
 
-def rf_output(m: Measurement, params: SensorParams) -> Vector3Stamped:
-    return vector3_stamped(m.t_ns, 'beam', (m.value[0], m.value[1], 0.0))
+def rf_output(m: Measurement, params: SensorParams) -> bytes:
+    x, y = m.value.tolist()
+    return wire.vector3_stamped(m.t_ns, 'beam', (x, y, 0.0))
 
 
 def apm_truth(msg: JointState) -> np.ndarray:
@@ -70,8 +70,8 @@ def apm_truth(msg: JointState) -> np.ndarray:
     return joint_values(msg, 'position', APM_JOINTS)
 
 
-def apm_output(m: Measurement, params: SensorParams) -> JointState:
-    return joint_state(m.t_ns, APM_JOINTS, position=m.value, frame_id='apm')
+def apm_output(m: Measurement, params: SensorParams) -> bytes:
+    return wire.joint_state(m.t_ns, APM_JOINTS, position=m.value.tolist(), frame_id='apm')
 
 
 MIRROR_JOINTS = ('mirror',)   # apparatus 2's one drive axis (plants/apparatus2.yaml)
@@ -82,8 +82,8 @@ def mirror_truth(msg: JointState) -> np.ndarray:
     return joint_values(msg, 'position', MIRROR_JOINTS)
 
 
-def mirror_output(m: Measurement, params: SensorParams) -> JointState:
-    return joint_state(m.t_ns, MIRROR_JOINTS, position=m.value, frame_id='apm')
+def mirror_output(m: Measurement, params: SensorParams) -> bytes:
+    return wire.joint_state(m.t_ns, MIRROR_JOINTS, position=m.value.tolist(), frame_id='apm')
 
 
 CODECS: dict[str, Codec] = {

@@ -71,8 +71,9 @@ class SensorsNode(BusNode):
             channel = Channel(kind_named(name), codec, model, self.create_publisher(
                 codec.output_type, codec.output_topic, LOCKSTEP_QOS))
             self._channels.append(channel)
-            self.create_subscription(codec.truth_type, codec.truth_topic,
-                                     lambda msg, c=channel: self._on_truth(c, msg), LOCKSTEP_QOS)
+            self.create_reader(codec.truth_type, codec.truth_topic,
+                               lambda msg, c=channel: self._on_truth(c, msg), LOCKSTEP_QOS,
+                               on_error=self._on_wire_error)
         self._report(self.get_clock().now().nanoseconds, [
             ('OK', c.kind.name, f'started: {c.codec.truth_topic} -> {c.codec.output_topic}',
              describe(c.model.params)) for c in self._channels])
@@ -94,6 +95,11 @@ class SensorsNode(BusNode):
                 f'{kind.name}.{spec.name}', defaults[spec.name], unit,
                 f'{kind.title} ({axes}): {spec.description}', spec.constraint)
         return values
+
+    def _on_wire_error(self, topic: str, error: Exception) -> None:
+        text = f'{self.resolve_topic_name(topic)}: message dropped: {error}'
+        self.get_logger().error(text)
+        self._report(self.get_clock().now().nanoseconds, [('ERROR', topic, text, None)])
 
     def _on_truth(self, channel: Channel, msg) -> None:
         t_ns = stamp_ns(msg.header)

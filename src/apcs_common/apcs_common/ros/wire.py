@@ -1,0 +1,382 @@
+"""The lock-step topics' messages in their wire form (CDR), without rclpy's message objects.
+
+rclpy converts every message it publishes from Python objects to C structures and then to
+CDR, and every message it takes back again; for the small messages of the lock-step loop that
+costs more than the DDS transfer itself (benchmarks/lockstep.py prints both). apcs nodes
+therefore publish CDR bytes (``Publisher.publish(bytes)``) and subscribe ``raw`` on the
+lock-step topics:
+
+- the encoders (``clock``, ``vector3_stamped``, ``quaternion_stamped``, ``joint_state``,
+  ``imu``, ``float64_multi_array``) write exactly the bytes a DDS publish of the same rclpy
+  message carries: XCDR1 little endian, every alignment padding byte zero, nothing after the
+  last field (tests/test_wire.py checks them against ``serialize_message`` byte for byte);
+- ``decode(msg_type, data)`` reads a message into a read-only view: named tuples with the
+  message's field names (``view.header.stamp.sec``, ``view.vector.x``, ``view.name``,
+  ``view.position``), so code that reads a message reads a view unchanged. Sequences are
+  tuples. It reads XCDR1 and plain XCDR2, either byte order, whatever writer sent them (an
+  rclcpp node, another host), and raises ``WireError`` (a ValueError) naming the type and the
+  defect for a truncated or garbled payload.
+
+Types outside ``DECODERS`` (e.g. /diagnostics) stay rclpy messages.
+"""
+
+from __future__ import annotations
+
+import functools
+import struct
+from collections import namedtuple
+from collections.abc import Sequence
+
+NS_PER_S = 1_000_000_000
+ENCAPSULATION = b'\x00\x01\x00\x00'      # CDR little endian, options 0 (what rmw_fastrtps sends)
+HEADER_SIZE = 4
+# encapsulation kind (byte 1) -> (byte order, largest alignment): XCDR1 aligns 8-byte values
+# to 8, plain XCDR2 to 4
+ENCAPSULATIONS = {0x00: ('>', 8), 0x01: ('<', 8), 0x06: ('>', 4), 0x07: ('<', 4)}
+
+
+class WireError(ValueError):
+    """A payload that is not the CDR of the expected message type."""
+
+
+Time = namedtuple('Time', 'sec nanosec')
+Header = namedtuple('Header', 'stamp frame_id')
+Vector3 = namedtuple('Vector3', 'x y z')
+Quaternion = namedtuple('Quaternion', 'x y z w')
+Clock = namedtuple('Clock', 'clock')
+Vector3Stamped = namedtuple('Vector3Stamped', 'header vector')
+QuaternionStamped = namedtuple('QuaternionStamped', 'header quaternion')
+JointState = namedtuple('JointState', 'header name position velocity effort')
+Imu = namedtuple('Imu', 'header orientation orientation_covariance angular_velocity '
+                 'angular_velocity_covariance linear_acceleration linear_acceleration_covariance')
+MultiArrayDimension = namedtuple('MultiArrayDimension', 'label size stride')
+MultiArrayLayout = namedtuple('MultiArrayLayout', 'dim data_offset')
+Float64MultiArray = namedtuple('Float64MultiArray', 'layout data')
+
+
+# -- encoding (XCDR1, little endian) ---------------------------------------------------------
+_U32 = struct.Struct('<I')
+_TIME = struct.Struct('<iI')
+_D3 = struct.Struct('<3d')
+_D4 = struct.Struct('<4d')
+_D37 = struct.Struct('<37d')
+_ZEROS = bytes(8)
+_frames: dict[str, bytes] = {}           # frame_id -> its CDR string (length, bytes, NUL)
+
+
+def _stamp(t_ns: int) -> bytes:
+    sec, nanosec = divmod(t_ns, NS_PER_S)
+    try:
+        return _TIME.pack(sec, nanosec)
+    except struct.error:
+        raise WireError(f'stamp {t_ns} ns is outside builtin_interfaces/Time (int32 seconds)') \
+            from None
+
+
+def _string(text: str) -> bytes:
+    raw = text.encode('utf-8') + b'\x00'
+    return _U32.pack(len(raw)) + raw
+
+
+def _header(t_ns: int, frame_id: str) -> bytes:
+    """Encapsulation + std_msgs/Header; ends at an offset whose alignment the caller pads."""
+    frame = _frames.get(frame_id)
+    if frame is None:
+        frame = _frames[frame_id] = _string(frame_id)
+    return ENCAPSULATION + _stamp(t_ns) + frame
+
+
+def _pad(data: bytes, size: int) -> bytes:
+    return data + _ZEROS[:-(len(data) - HEADER_SIZE) % size]
+
+
+def _doubles(data: bytes, values: Sequence[float]) -> bytes:
+    """``data`` + a sequence<float64> (length, then the values aligned to 8 if any)."""
+    count = len(values)
+    data = _pad(data, 4) + _U32.pack(count)
+    if not count:
+        return data
+    return _pad(data, 8) + struct.pack(f'<{count}d', *values)
+
+
+def clock(t_ns: int) -> bytes:
+    """rosgraph_msgs/Clock."""
+    return ENCAPSULATION + _stamp(t_ns)
+
+
+def vector3_stamped(t_ns: int, frame_id: str, values: Sequence[float]) -> bytes:
+    """geometry_msgs/Vector3Stamped; ``values`` x, y, z."""
+    return _pad(_header(t_ns, frame_id), 8) + _D3.pack(*values)
+
+
+def quaternion_stamped(t_ns: int, frame_id: str, xyzw: Sequence[float]) -> bytes:
+    """geometry_msgs/QuaternionStamped; ``xyzw`` x, y, z, w."""
+    return _pad(_header(t_ns, frame_id), 8) + _D4.pack(*xyzw)
+
+
+def joint_state(t_ns: int, names: Sequence[str], position: Sequence[float] = (),
+                velocity: Sequence[float] = (), effort: Sequence[float] = (),
+                frame_id: str = '') -> bytes:
+    """sensor_msgs/JointState."""
+    data = _pad(_header(t_ns, frame_id), 4) + _U32.pack(len(names))
+    for name in names:
+        data = _pad(data, 4) + _string(name)
+    for values in (position, velocity, effort):
+        data = _doubles(data, values)
+    return data
+
+
+def imu(t_ns: int, frame_id: str, orientation: Sequence[float],
+        orientation_covariance: Sequence[float], angular_velocity: Sequence[float],
+        angular_velocity_covariance: Sequence[float], linear_acceleration: Sequence[float],
+        linear_acceleration_covariance: Sequence[float]) -> bytes:
+    """sensor_msgs/Imu (orientation x, y, z, w; covariances row-major 3 x 3)."""
+    values = (*orientation, *orientation_covariance, *angular_velocity,
+              *angular_velocity_covariance, *linear_acceleration,
+              *linear_acceleration_covariance)
+    if len(values) != 37:
+        raise WireError(f'sensor_msgs/Imu needs 4 + 9 + 3 + 9 + 3 + 9 = 37 values, got '
+                        f'{len(values)}')
+    return _pad(_header(t_ns, frame_id), 8) + _D37.pack(*values)
+
+
+def float64_multi_array(dims: Sequence[tuple[str, int, int]], data: Sequence[float],
+                        data_offset: int = 0) -> bytes:
+    """std_msgs/Float64MultiArray; ``dims`` (label, size, stride) of the layout."""
+    out = ENCAPSULATION + _U32.pack(len(dims))
+    for label, size, stride in dims:
+        out = _pad(out, 4) + _string(label)
+        out = _pad(out, 4) + struct.pack('<II', size, stride)
+    out = _pad(out, 4) + _U32.pack(data_offset)
+    return _doubles(out, data)
+
+
+# -- decoding ----------------------------------------------------------------------------------
+class _Reader:
+    __slots__ = ('data', 'pos', 'order', 'maxalign')
+
+    def __init__(self, data: bytes) -> None:
+        if len(data) < HEADER_SIZE:
+            raise WireError(f'{len(data)} bytes, shorter than the 4-byte encapsulation header')
+        if data[0] != 0 or data[1] not in ENCAPSULATIONS:
+            raise WireError(f'encapsulation 0x{bytes(data[:2]).hex()} unknown; expected CDR '
+                            '(0x0000, 0x0001) or plain XCDR2 (0x0006, 0x0007)')
+        self.data = data
+        self.pos = HEADER_SIZE
+        self.order, self.maxalign = ENCAPSULATIONS[data[1]]
+
+    def _take(self, size: int, count: int, code: str) -> tuple:
+        if not count:
+            return ()
+        align = min(size, self.maxalign)
+        pos = self.pos + (-(self.pos - HEADER_SIZE) % align)
+        end = pos + size * count
+        if end > len(self.data):
+            raise WireError(f'truncated: {count} x {size} bytes needed at offset {pos}, the '
+                            f'payload has {len(self.data)}')
+        self.pos = end
+        return struct.unpack_from(f'{self.order}{count}{code}', self.data, pos)
+
+    def u32(self) -> int:
+        return self._take(4, 1, 'I')[0]
+
+    def count(self) -> int:
+        count = self.u32()
+        if count > len(self.data):
+            raise WireError(f'sequence length {count} at offset {self.pos - 4} is longer than '
+                            f'the payload ({len(self.data)} bytes)')
+        return count
+
+    def time(self) -> Time:
+        sec, = self._take(4, 1, 'i')
+        return Time(sec, self.u32())
+
+    def string(self) -> str:
+        size = self.count()
+        start = self.pos
+        end = start + size
+        if size == 0 or end > len(self.data) or self.data[end - 1] != 0:
+            raise WireError(f'string at offset {start - 4}: length {size} does not end in a '
+                            f'NUL inside the payload ({len(self.data)} bytes)')
+        self.pos = end
+        try:
+            return bytes(self.data[start:end - 1]).decode('utf-8')
+        except UnicodeDecodeError as exc:
+            raise WireError(f'string at offset {start - 4} is not UTF-8: {exc}') from None
+
+    def doubles(self, count: int) -> tuple:
+        return self._take(8, count, 'd')
+
+    def double_sequence(self) -> tuple:
+        return self.doubles(self.count())
+
+    def header(self) -> Header:
+        return Header(self.time(), self.string())
+
+
+def _clock(r: _Reader) -> Clock:
+    return Clock(r.time())
+
+
+def _vector3_stamped(r: _Reader) -> Vector3Stamped:
+    return Vector3Stamped(r.header(), Vector3(*r.doubles(3)))
+
+
+def _quaternion_stamped(r: _Reader) -> QuaternionStamped:
+    return QuaternionStamped(r.header(), Quaternion(*r.doubles(4)))
+
+
+def _joint_state(r: _Reader) -> JointState:
+    header = r.header()
+    names = tuple(r.string() for _ in range(r.count()))
+    return JointState(header, names, r.double_sequence(), r.double_sequence(),
+                      r.double_sequence())
+
+
+def _imu(r: _Reader) -> Imu:
+    header = r.header()
+    values = r.doubles(37)
+    return Imu(header, Quaternion(*values[0:4]), values[4:13], Vector3(*values[13:16]),
+               values[16:25], Vector3(*values[25:28]), values[28:37])
+
+
+def _float64_multi_array(r: _Reader) -> Float64MultiArray:
+    dims = []
+    for _ in range(r.count()):
+        label = r.string()
+        dims.append(MultiArrayDimension(label, r.u32(), r.u32()))
+    layout = MultiArrayLayout(tuple(dims), r.u32())
+    return Float64MultiArray(layout, r.double_sequence())
+
+
+DECODERS = {
+    'rosgraph_msgs/msg/Clock': _clock,
+    'geometry_msgs/msg/Vector3Stamped': _vector3_stamped,
+    'geometry_msgs/msg/QuaternionStamped': _quaternion_stamped,
+    'sensor_msgs/msg/JointState': _joint_state,
+    'sensor_msgs/msg/Imu': _imu,
+    'std_msgs/msg/Float64MultiArray': _float64_multi_array,
+}
+
+
+# Fast paths for what rmw_fastrtps sends (XCDR1 little endian): about 3 x faster than the
+# reader above; anything else, or any inconsistency, goes to the reader, which names it.
+_HEAD = struct.Struct('<iII')
+
+
+def _fast_header(data: bytes) -> tuple[Header, int] | None:
+    """The header and the offset after it, or None to leave the payload to the reader."""
+    if data[:2] != b'\x00\x01' or len(data) < 16:
+        return None
+    sec, nanosec, size = _HEAD.unpack_from(data, 4)
+    end = 16 + size
+    if size == 0 or end > len(data) or data[end - 1] != 0:
+        return None
+    try:
+        frame = data[16:end - 1].decode('utf-8')
+    except UnicodeDecodeError:
+        return None
+    return Header(Time(sec, nanosec), frame), end
+
+
+def _fast_doubles(data: bytes, pos: int, unpack: struct.Struct) -> tuple | None:
+    pos += -(pos - HEADER_SIZE) % 8
+    if pos + unpack.size > len(data):
+        return None
+    return unpack.unpack_from(data, pos)
+
+
+def _fast(read, size: struct.Struct, build):
+    def decode_fast(data: bytes):
+        head = _fast_header(data)
+        if head is not None:
+            values = _fast_doubles(data, head[1], size)
+            if values is not None:
+                return build(head[0], values)
+        return read(_Reader(data))
+    return decode_fast
+
+
+def _fast_joint_state(data: bytes):
+    head = _fast_header(data)
+    if head is None:
+        return _joint_state(_Reader(data))
+    header, pos = head
+    size = len(data)
+    try:
+        pos += -pos % 4                     # offsets from 0 here: the header is 4 bytes
+        count, = _U32.unpack_from(data, pos)
+        pos += 4
+        names = []
+        for _ in range(count):
+            pos += -pos % 4
+            length, = _U32.unpack_from(data, pos)
+            end = pos + 4 + length
+            if length == 0 or end > size or data[end - 1] != 0:
+                raise WireError
+            names.append(data[pos + 4:end - 1].decode('utf-8'))
+            pos = end
+        sequences = []
+        for _ in range(3):
+            pos += -pos % 4
+            length, = _U32.unpack_from(data, pos)
+            pos += 4
+            if length:
+                pos += -(pos - HEADER_SIZE) % 8
+                sequences.append(struct.unpack_from(f'<{length}d', data, pos))
+                pos += 8 * length
+            else:
+                sequences.append(())
+    except (struct.error, WireError, UnicodeDecodeError):
+        return _joint_state(_Reader(data))      # names the defect
+    return JointState(header, tuple(names), *sequences)
+
+
+_FAST = {
+    'sensor_msgs/msg/JointState': _fast_joint_state,
+    'geometry_msgs/msg/Vector3Stamped': _fast(
+        _vector3_stamped, _D3, lambda header, v: Vector3Stamped(header, Vector3(*v))),
+    'geometry_msgs/msg/QuaternionStamped': _fast(
+        _quaternion_stamped, _D4, lambda header, v: QuaternionStamped(header, Quaternion(*v))),
+    'sensor_msgs/msg/Imu': _fast(
+        _imu, _D37, lambda header, v: Imu(header, Quaternion(*v[0:4]), v[4:13],
+                                          Vector3(*v[13:16]), v[16:25], Vector3(*v[25:28]),
+                                          v[28:37])),
+}
+
+
+def type_name(msg_type) -> str:
+    """'package/msg/Name' of an rclpy message class."""
+    package = msg_type.__module__.split('.')[0]
+    return f'{package}/msg/{msg_type.__name__}'
+
+
+@functools.cache
+def decoder(msg_type):
+    """The decoder of an rclpy message class: ``data -> view``; KeyError if there is none."""
+    name = type_name(msg_type)
+    read = DECODERS[name]
+    fast = _FAST.get(name, lambda data: read(_Reader(data)))
+
+    def decode_view(data: bytes):
+        try:
+            return fast(data)
+        except WireError as exc:
+            raise WireError(f'{name}: {exc}') from None
+    return decode_view
+
+
+def message(msg_type, data: bytes):
+    """``data`` (CDR) as an rclpy message of ``msg_type``: ``deserialize_message``, with a fast
+    path for rosgraph_msgs/Clock (every node's TimeSource takes /clock typed)."""
+    if msg_type.__name__ == 'Clock' and type_name(msg_type) == 'rosgraph_msgs/msg/Clock':
+        from builtin_interfaces.msg import Time as TimeMsg
+        stamp = decoder(msg_type)(data).clock
+        return msg_type(clock=TimeMsg(sec=stamp.sec, nanosec=stamp.nanosec))
+    from rclpy.serialization import deserialize_message
+    return deserialize_message(data, msg_type)
+
+
+def decode(msg_type, data: bytes):
+    """``data`` (CDR) as a read-only view of ``msg_type`` (an rclpy message class)."""
+    return decoder(msg_type)(data)
