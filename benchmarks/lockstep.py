@@ -8,7 +8,10 @@ every node composed in one process, and prints simulated seconds per wall second
 dynamics measures it from leaving t = 0 to the end). In the same run it measures a bare rclpy
 ping chain of the same number of hops as one lock-step cycle (dynamics -> sensors ->
 controller -> dynamics: 3), one process per node and composed, and prints the ratio of the
-chain's cycle rate to the lock-step cycle rate (100 ADCS cycles per simulated second).
+chain's cycle rate to the lock-step cycle rate (100 ADCS cycles per simulated second). It also
+measures the contract floor (benchmarks/contract_floor.py): the loop's own messages, the same
+processes or the same composition, with no computation; its cycle rate bounds what any
+implementation of the contract gets from rclpy and Fast DDS on the machine.
 
 Targets (issue 3): >= 10 x real time with one process per node, >= 50 x composed, a lock-step
 cycle no slower than 1.5 x the bare chain.
@@ -24,6 +27,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import contract_floor  # noqa: E402
 import ping_chain  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -54,16 +58,19 @@ def main() -> int:
     for compose in (False, True):
         speed = lockstep_speed(args.duration, compose)
         chain = ping_chain.measure(3, args.chain_seconds, compose, 'lockstep')
+        floor = contract_floor.measure(args.chain_seconds, compose)
         cycles = speed * CYCLES_PER_SIM_SECOND
         rows.append(('composed, one process' if compose else 'one process per node',
-                     speed, cycles, chain, chain / cycles))
+                     speed, cycles, chain, chain / cycles, floor))
     print(f'ETS-VI closed loop, {args.duration:g} s simulated; bare chain: 3 hops, '
           f'{args.chain_seconds:g} s')
     print(f'{"layout":<24} {"x real time":>11} {"cycles/s":>9} {"bare chain/s":>12} '
-          f'{"chain/lock-step":>15}')
-    for layout, speed, cycles, chain, ratio in rows:
-        print(f'{layout:<24} {speed:>11.1f} {cycles:>9.0f} {chain:>12.0f} {ratio:>15.2f}')
+          f'{"chain/lock-step":>15} {"floor/s":>8} {"floor x RT":>10} {"lock-step/floor":>15}')
+    for layout, speed, cycles, chain, ratio, floor in rows:
+        print(f'{layout:<24} {speed:>11.1f} {cycles:>9.0f} {chain:>12.0f} {ratio:>15.2f} '
+              f'{floor:>8.0f} {floor / CYCLES_PER_SIM_SECOND:>10.1f} {cycles / floor:>15.2f}')
     print('targets: >= 10 x real time per process, >= 50 x composed, ratio <= 1.5')
+    print('floor: the contract\'s messages with no computation (benchmarks/contract_floor.py)')
     return 0
 
 
