@@ -129,6 +129,13 @@ class AdcsController:
         self._b = params.vector('setpoint_weight')
         self._limit = params.vector('torque_limit')
         self._max_missing = int(math.floor(params.max_hold / params.period + 1e-9))
+        # the same as floats, for step()
+        self._binv_f = self._binv.tolist()
+        self._a_f, self._b_f, self._limit_f = (v.tolist() for v in (self._a, self._b,
+                                                                     self._limit))
+        self._kp_f, self._ki_f, self._kd_f = (v.tolist() for v in (self._kp, self._ki,
+                                                                   self._kd))
+        self._f_f = tuple(np.asarray(c, dtype=float).tolist() for c in self._f)
         self.state = initial_state() if state is None else state
         self.status = StepStatus(False, False, np.zeros(2, bool), np.zeros(2, bool), False)
 
@@ -157,30 +164,56 @@ class AdcsController:
             self.status = StepStatus(True, coasting, np.zeros(2, bool), np.zeros(2, bool),
                                      command_ignored)
             return torque.copy()
-        f, limit = self._f, self._limit
-        e = self._binv @ (rf - command)
-        e_p = self._binv @ rf - self._b * (self._binv @ command)
-        if np.all(np.isfinite(s.theta_prev)):
-            difference = (theta - s.theta_prev) / (max(s.gap, 1) * self.params.period)
+        # the equations of the module docstring per axis in plain floats (for two axes about
+        # 3 x faster than the same operations on arrays)
+        (b00, b01), (b10, b11) = self._binv_f
+        r0, r1 = rf.tolist()
+        c0, c1 = command.tolist()
+        d0, d1 = r0 - c0, r1 - c1
+        e = (b00 * d0 + b01 * d1, b10 * d0 + b11 * d1)
+        weight = self._b_f
+        p0, p1 = b00 * c0 + b01 * c1, b10 * c0 + b11 * c1
+        e_p = (b00 * r0 + b01 * r1 - weight[0] * p0, b10 * r0 + b11 * r1 - weight[1] * p1)
+        theta_f = theta.tolist()
+        prev = s.theta_prev.tolist()
+        if math.isfinite(prev[0]) and math.isfinite(prev[1]):
+            span = max(s.gap, 1) * self.params.period
+            difference = ((theta_f[0] - prev[0]) / span, (theta_f[1] - prev[1]) / span)
         else:
-            difference = np.zeros(2)
-        rate = self._a * s.rate + (1.0 - self._a) * difference
-        demand = -self._kp * e_p - s.integral - self._kd * rate
-        v = np.clip(demand, -limit, limit)
-        filtered = f.b0 * v + s.rolloff[:, 0]
-        torque = np.clip(filtered, -limit, limit)
-        rolloff = np.column_stack([f.b1 * v - f.a1 * filtered + s.rolloff[:, 1],
-                                   f.b2 * v - f.a2 * filtered])
-        high = (demand > limit) | (filtered > limit)
-        low = (demand < -limit) | (filtered < -limit)
-        increment = self._ki * self.params.period * e
-        # the integrator enters v as -x: a positive increment pushes the torque down
-        frozen = (high & (increment < 0)) | (low & (increment > 0))
-        integral = np.clip(np.where(frozen, s.integral, s.integral + increment), -limit, limit)
-        self.state = ControllerState(theta.copy(), 1, rate, integral, rolloff, torque,
-                                     command, 0)
-        self.status = StepStatus(False, False, high | low, frozen, command_ignored)
-        return torque.copy()
+            difference = (0.0, 0.0)
+        rate_prev, integral_prev = s.rate.tolist(), s.integral.tolist()
+        rolloff_prev = s.rolloff.tolist()
+        a, kp, ki, kd, limit = self._a_f, self._kp_f, self._ki_f, self._kd_f, self._limit_f
+        b0, b1, b2, a1, a2 = self._f_f
+        period = self.params.period
+        rate, integral, rolloff, torque = [], [], [], []
+        high, low, frozen = [], [], []
+        for i in (0, 1):
+            lim = limit[i]
+            w = a[i] * rate_prev[i] + (1.0 - a[i]) * difference[i]
+            demand = -kp[i] * e_p[i] - integral_prev[i] - kd[i] * w
+            v = min(max(demand, -lim), lim)
+            filtered = b0[i] * v + rolloff_prev[i][0]
+            torque.append(min(max(filtered, -lim), lim))
+            rolloff.append((b1[i] * v - a1[i] * filtered + rolloff_prev[i][1],
+                            b2[i] * v - a2[i] * filtered))
+            up = demand > lim or filtered > lim
+            down = demand < -lim or filtered < -lim
+            increment = ki[i] * period * e[i]
+            # the integrator enters v as -x: a positive increment pushes the torque down
+            hold = (up and increment < 0) or (down and increment > 0)
+            x = integral_prev[i] if hold else integral_prev[i] + increment
+            integral.append(min(max(x, -lim), lim))
+            rate.append(w)
+            high.append(up)
+            low.append(down)
+            frozen.append(hold)
+        torque_array = np.array(torque)
+        self.state = ControllerState(theta.copy(), 1, np.array(rate), np.array(integral),
+                                     np.array(rolloff), torque_array, command, 0)
+        self.status = StepStatus(False, False, np.array(high) | np.array(low),
+                                 np.array(frozen), command_ignored)
+        return torque_array.copy()
 
 
 class LinearController(NamedTuple):

@@ -17,7 +17,11 @@ register with the bus:
   with ``dds='always'`` (apcs-launch chooses it when anything runs outside the container:
   another process, a replacement node, the nodes of another launch), and with
   ``dds='matched'`` only while the
-  publisher has more matched DDS readers than the topic has subscriptions on the bus. Readers
+  publisher has more matched DDS readers than the topic has subscriptions on the bus (the
+  matched count is read at the start of every dispatch round, at most DISPATCH_LIMIT
+  deliveries: about 0.1 s of a composed ETS-VI run, and whenever the publisher's
+  ``get_subscription_count`` is called; asking DDS on every publish cost 5 % of a composed
+  run). Readers
   the bus does not deliver to count as outside readers: other processes, plain rclpy nodes in
   this process, and callbacks that take a MessageInfo (these bypass the bus and read DDS).
   A publisher may publish a message or its CDR bytes (``wire.py``; rclpy's ``publish``
@@ -60,6 +64,7 @@ from .cdr import canonical
 
 DDS_MODES = ('always', 'matched')
 HISTORY = 1000       # messages per topic kept for late subscriptions before the spin starts
+DISPATCH_LIMIT = 2000   # deliveries per dispatch round ('matched' re-reads DDS matches between)
 
 _bus: 'LocalBus | None' = None
 
@@ -72,6 +77,7 @@ class LocalBus:
         # topic -> [(delivery, raw)]: raw deliveries take CDR bytes, the others messages
         self._subscribers: dict[str, list[tuple[Callable, bool]]] = defaultdict(list)
         self._published: Counter[str] = Counter()     # topic -> live publishers in the process
+        self._publishers: list['_LocalPublisher'] = []
         self._queue: deque = deque()
         self._history: dict[str, deque] = {}
         self.spinning = False
@@ -85,8 +91,11 @@ class LocalBus:
     def pending(self) -> bool:
         return bool(self._queue)
 
-    def dispatch(self, limit: int = 10_000) -> int:
+    def dispatch(self, limit: int = DISPATCH_LIMIT) -> int:
         """Deliver up to ``limit`` queued messages (including those queued meanwhile)."""
+        if self.dds == 'matched':
+            for publisher in self._publishers:
+                publisher.get_subscription_count()
         count = 0
         queue = self._queue
         while queue and count < limit:
@@ -112,6 +121,12 @@ class _LocalPublisher:
         self._bus = bus
         self._subscribers = bus._subscribers[topic]
         self._topic = topic
+        self._matched = publisher.get_subscription_count()
+
+    def get_subscription_count(self) -> int:
+        """Matched DDS readers (rclpy's count; also refreshes what 'matched' mode uses)."""
+        self._matched = self._publisher.get_subscription_count()
+        return self._matched
 
     def publish(self, msg) -> None:
         """Publish ``msg``: an rclpy message of the publisher's type, or its CDR bytes."""
@@ -131,8 +146,7 @@ class _LocalPublisher:
         if not bus.spinning:          # before the spin: kept for subscriptions made later
             bus._history.setdefault(self._topic, deque(maxlen=HISTORY)).append(
                 (self._publisher.msg_type, msg))
-        if self._bus.dds == 'always' or \
-                self._publisher.get_subscription_count() > len(self._subscribers):
+        if bus.dds == 'always' or self._matched > len(self._subscribers):
             self._publisher.publish(msg)
 
     def __getattr__(self, name):
@@ -187,6 +201,7 @@ class BusNode(Node):
         name = publisher.topic_name
         bus._published[name] += 1
         local = _LocalPublisher(publisher, bus, name)
+        bus._publishers.append(local)
         self._bus_entries()[publisher] = local
         return local
 
@@ -196,6 +211,7 @@ class BusNode(Node):
         destroyed = super().destroy_publisher(real)
         if local is not None and destroyed:
             local._bus._published[local._topic] -= 1
+            local._bus._publishers.remove(local)
         return destroyed
 
     def create_subscription(self, msg_type, topic, callback, qos_profile, **kwargs):
