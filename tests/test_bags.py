@@ -113,3 +113,71 @@ def test_a_recorder_killed_mid_run_leaves_a_bag_that_salvages_to_a_clean_prefix(
     ticks = [s.sec * 10 ** 9 + s.nanosec for s in stamps]
     assert len(ticks) > 500
     assert ticks == [k * 10_000_000 for k in range(len(ticks))]   # no gap: a clean prefix
+
+
+# -- the bag written by a child process (apcs_bags.writer_process) ----------------------------
+TOPICS = {'/apcs/truth/modes': 'std_msgs/msg/Float64MultiArray', '/clock': 'rosgraph_msgs/msg/Clock'}
+
+
+def test_a_bag_written_by_the_writer_process_equals_one_written_inline(tmp_path):
+    from apcs_bags.writer_process import FLUSH_BYTES, BagWriterProcess
+    from apcs_common.ros import wire
+    messages = [('/apcs/truth/modes', k * 10_000_000, float_array(np.arange(100) + k))
+                for k in range(3000)]                  # 2.6 MiB: several automatic flushes
+    messages += [('/clock', k * 10_000_000, wire.clock(k * 10_000_000)) for k in range(3000)]
+    assert sum(len(m[2]) for m in messages) > 2 * FLUSH_BYTES
+    inline, child = BagWriter(tmp_path / 'inline'), BagWriterProcess(tmp_path / 'child', 'mcap',
+                                                                     TOPICS)
+    for topic, msgtype in TOPICS.items():
+        inline.add_topic(topic, msgtype)
+    for k, message in enumerate(messages):
+        inline.write(*message)
+        child.write(*message)
+        if k % 500 == 0:
+            child.flush()
+    inline.close()
+    child.close()
+    assert child.counts == dict(inline.counts) == {'/apcs/truth/modes': 3000, '/clock': 3000}
+    assert read_raw(tmp_path / 'child') == read_raw(tmp_path / 'inline')
+    with pytest.raises(BagError, match='exists already'):
+        BagWriterProcess(tmp_path / 'child', 'mcap', TOPICS)
+
+
+def test_a_killed_recorder_leaves_the_writer_process_a_closed_bag_of_what_it_was_handed(
+        tmp_path):
+    script = f'''
+import os, signal
+import numpy as np
+from apcs_bags.writer_process import BagWriterProcess
+from test_bags import TOPICS, float_array
+writer = BagWriterProcess({str(tmp_path / "bag")!r}, 'mcap', TOPICS)
+for k in range(2000):
+    writer.write('/apcs/truth/modes', k * 10_000_000, float_array(np.arange(100) + k))
+writer.flush()                                # handed over: 2000 messages
+writer.write('/apcs/truth/modes', 2000 * 10_000_000, float_array(np.arange(100)))   # buffered
+print('handed', flush=True)
+os.kill(os.getpid(), signal.SIGKILL)
+'''
+    import sys
+    from pathlib import Path
+    result = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
+                            timeout=120, cwd=Path(__file__).parent)
+    assert result.returncode == -9 and 'handed' in result.stdout, result.stderr[-2000:]
+    import time
+    deadline = time.monotonic() + 30             # the orphaned child closes the bag
+    while not (tmp_path / 'bag' / 'metadata.yaml').exists():
+        assert time.monotonic() < deadline, 'the writer process did not close the bag'
+        time.sleep(0.1)
+    time.sleep(0.5)
+    raw = read_raw(tmp_path / 'bag')
+    assert len(raw['/apcs/truth/modes']) == 2000        # all it was handed, not the buffered one
+    assert raw['/apcs/truth/modes'][1999] == float_array(np.arange(100) + 1999)
+
+
+def test_a_writer_process_that_cannot_write_is_an_error_naming_the_bag(tmp_path):
+    from apcs_bags.writer_process import BagWriterProcess
+    writer = BagWriterProcess(tmp_path / 'bag', 'parquet', TOPICS)    # no such storage
+    with pytest.raises(BagError, match=r'bag: the bag writer process (failed|ended) with status 2'):
+        for k in range(50_000):
+            writer.write('/clock', k, b'\x00\x01\x00\x00' + bytes(8))
+        writer.close()
