@@ -181,3 +181,40 @@ def test_a_writer_process_that_cannot_write_is_an_error_naming_the_bag(tmp_path)
         for k in range(50_000):
             writer.write('/clock', k, b'\x00\x01\x00\x00' + bytes(8))
         writer.close()
+
+
+@pytest.mark.parametrize('every', [1, 2])
+def test_the_recorder_stamps_truth_modes_with_its_own_clock_whatever_arrives_first(tmp_path,
+                                                                                    every):
+    from apcs_common.environment import ensure_dds_environment
+    ensure_dds_environment()
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from apcs_bags.ros.recorder_node import RecorderNode
+    from apcs_common.ros import wire
+    from launching import domain_id
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id())
+    try:
+        node = RecorderNode(context=context, namespace='/apcs', parameter_overrides=[
+            Parameter('output', value=str(tmp_path / 'bag')),
+            Parameter('headerless_every', value=every), Parameter('writer', value='inline')])
+        modes = [float_array([k]) for k in range(4)]
+        tick = 10_000_000
+        clock = lambda k: node._on('/clock', wire.clock(k * tick), False)  # noqa: E731
+        mode = lambda k: node._on('/apcs/truth/modes', modes[k], True)     # noqa: E731
+        # DDS may deliver a truth/modes message before or after the /clock published with it
+        events = [lambda: mode(0), lambda: clock(0), lambda: clock(1), lambda: mode(1),
+                  lambda: mode(2), lambda: clock(2), lambda: clock(3)]
+        events += [lambda k=k: clock(k) for k in range(4, 7)] + [lambda: mode(3)]
+        for event in events:
+            event()
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    from rosbags.rosbag2 import Reader
+    with Reader(tmp_path / 'bag') as reader:
+        stamped = [(timestamp, bytes(data)) for connection, timestamp, data in reader.messages()
+                   if connection.topic == '/apcs/truth/modes']
+    assert sorted(stamped) == [(k * every * tick, modes[k]) for k in range(4)]

@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
-from apcs_common.errors import ApcsError
+from apcs_common.errors import ApcsError, ConfigurationError
 
 from .system import NodeSpec, System, load_system
 
@@ -79,8 +79,15 @@ class Process:
 
 def with_recorder(system: System, output: Path, storage: str) -> System:
     """The system with a recorder node writing to ``output``."""
+    dynamics = next((spec.parameters for spec in system.nodes if spec.name == 'dynamics'), {})
+    ratio = float(dynamics.get('truth.modes_period', 0.01)) / float(
+        dynamics.get('clock_period', 0.01))
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ConfigurationError(f'truth.modes_period / clock_period = {ratio:g}: the recorder '
+                                 'pairs truth/modes with /clock and needs a whole multiple')
     recorder = NodeSpec('recorder', 'apcs-record', 'apcs_bags.ros.recorder_node:RecorderNode',
-                        (), {'output': str(output), 'storage': storage})
+                        (), {'output': str(output), 'storage': storage,
+                             'headerless_every': int(round(ratio))})
     nodes = []
     for spec in system.nodes:
         if spec.name == 'dynamics':   # the run does not start before the recorder listens

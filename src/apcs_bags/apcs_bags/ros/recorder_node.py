@@ -1,8 +1,14 @@
 """The recorder node: writes every contract topic to a rosbag2 bag (MCAP by default).
 
 Messages are taken serialised (raw) and written unchanged; the bag timestamp is the message's
-header stamp (simulation time), or the latest /clock for messages without a header
-(truth/modes). The bag is closed on every exit path: end of run, Ctrl-C, SIGTERM.
+header stamp (simulation time). A message without a header (truth/modes) gets the stamp of the
+/clock the dynamics published with it: the dynamics publishes truth/modes on every
+``headerless_every``-th /clock tick (truth.modes_period / clock_period; apcs-launch sets it
+from the dynamics' parameters, default 1), so its k-th message is paired with /clock message
+k x headerless_every, whatever the order in which DDS delivers the two topics (taking the
+latest /clock instead stamped it a tick early whenever it overtook its /clock). A message
+whose /clock has not arrived waits for it; at the end, any still waiting is written with the
+latest /clock. The bag is closed on every exit path: end of run, Ctrl-C, SIGTERM.
 
 Parameter ``writer``: 'inline' writes the bag in this node; 'process' hands the messages to a
 child process that writes it (``apcs_bags.writer_process``: every 0.1 s of simulated time or
@@ -14,6 +20,7 @@ recorder is composed on an in-process bus, 'inline' otherwise.
 from __future__ import annotations
 
 import importlib
+from collections import deque
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.qos import HistoryPolicy, QoSProfile
@@ -62,7 +69,17 @@ class RecorderNode(BusNode):
             for name, msgtype in topics.items():
                 self._bag.add_topic(name, msgtype)
         self._flushed = 0 if writer == 'process' else None
-        self._clock = 0
+        self._latest_clock = 0
+        every = self.declare_parameter('headerless_every', 1, ParameterDescriptor(
+            description='a message without a header is published on every n-th /clock tick '
+            '(truth.modes_period / clock_period)')).value
+        if not isinstance(every, int) or every < 1:
+            raise ConfigurationError(f'parameter headerless_every {every!r}; expected an '
+                                     'integer >= 1')
+        self._every = every
+        self._clocks: list[int] = []          # /clock stamps not yet paired with every topic
+        self._clock_base = 0                  # index of _clocks[0] among all /clock messages
+        self._headerless: dict[str, tuple[int, deque]] = {}   # topic -> (count, waiting)
         for topic, msgtype in CONTRACT_TOPICS.items():
             name = absolute(topic, namespace)
             qos = DIAGNOSTICS_QOS if topic == '/diagnostics' else RECORDER_QOS
@@ -76,16 +93,56 @@ class RecorderNode(BusNode):
                                f'{writer} writer)')
 
     def _on(self, topic: str, data: bytes, headerless: bool) -> None:
-        stamp = self._clock if headerless else header_stamp(data)
+        if headerless:
+            count, waiting = self._headerless.setdefault(topic, (0, deque()))
+            waiting.append(data)
+            self._pair(topic)
+            return
+        stamp = header_stamp(data)
         self._bag.write(topic, stamp, data)
         if topic == '/clock':
-            self._clock = stamp
+            self._latest_clock = stamp
+            self._clocks.append(stamp)
+            for name in self._headerless:
+                self._pair(name)
+            self._forget_paired()
             if self._flushed is not None and stamp - self._flushed >= FLUSH_NS:
                 self._bag.flush()
                 self._flushed = stamp
             self._progress.publish(wire.clock(stamp))
 
+    def _pair(self, topic: str) -> None:
+        """Write the waiting messages of a headerless topic whose /clock has arrived."""
+        count, waiting = self._headerless[topic]
+        while waiting:
+            index = count * self._every - self._clock_base
+            if index >= len(self._clocks):
+                break
+            # a topic that first appears after 100,000 /clock ticks has lost its pairs: the
+            # latest /clock then
+            stamp = self._clocks[index] if index >= 0 else self._latest_clock
+            self._bag.write(topic, stamp, waiting.popleft())
+            count += 1
+        self._headerless[topic] = (count, waiting)
+
+    def _forget_paired(self) -> None:
+        """Drop the /clock stamps every headerless topic is past (kept until one appears)."""
+        if not self._headerless:
+            if len(self._clocks) > 100_000:      # no headerless topic yet: keep a bounded tail
+                drop = len(self._clocks) - 10_000
+                del self._clocks[:drop]
+                self._clock_base += drop
+            return
+        needed = min(count * self._every for count, _ in self._headerless.values())
+        drop = needed - self._clock_base
+        if drop > 1000:
+            del self._clocks[:drop]
+            self._clock_base += drop
+
     def destroy_node(self):
+        for topic, (count, waiting) in self._headerless.items():
+            while waiting:                       # their /clock never came: the latest one
+                self._bag.write(topic, self._latest_clock, waiting.popleft())
         self._bag.close()
         counts = ', '.join(f'{t} {n}' for t, n in sorted(self._bag.counts.items()))
         print(f'closed {self._bag.path}: {counts}', flush=True)   # rosout may be gone
