@@ -94,6 +94,8 @@ def test_encoders_write_the_bytes_dds_carries_for_random_messages():
         msg.layout.data_offset = 3
         msg.data = data
         assert wire.float64_multi_array(dims, data, 3) == cdr(msg)
+        for _ in range(2):                   # a tuple layout is encoded once, then kept
+            assert wire.float64_multi_array(tuple(dims), data, 3) == cdr(msg)
 
 
 def test_decoders_read_what_rclpy_serialises_field_for_field():

@@ -153,9 +153,9 @@ class AdcsController:
         theta = _pair('apm_angles', apm_angles)
         cmd = _pair('command_xy', command_xy)
         s = self.state
-        command_ignored = not np.all(np.isfinite(cmd))
+        command_ignored = not np.isfinite(cmd).all()     # (methods: no np.all wrapper)
         command = s.command if command_ignored else cmd
-        if not (np.all(np.isfinite(rf)) and np.all(np.isfinite(theta))):
+        if not (np.isfinite(rf).all() and np.isfinite(theta).all()):
             missing = s.missing + 1
             coasting = missing > self._max_missing
             torque = np.zeros(2) if coasting else s.torque

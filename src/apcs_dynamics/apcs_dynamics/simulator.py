@@ -95,9 +95,9 @@ class Simulator:
         if values.shape != (size,):
             raise ModelError(f'{name}: got {values.shape[0] if values.ndim else 1} values, '
                              f'expected {size}')
-        if not np.all(np.isfinite(values)):
+        if not np.isfinite(values).all():      # ndarray methods: no np.all wrapper
             raise ModelError(f'{name}: value {values.tolist()} is not finite')
-        if np.any(np.abs(values) > limit):
+        if (np.abs(values) > limit).any():
             raise ModelError(f'{name}: value {values.tolist()} exceeds the limit {limit:g}')
         return values
 
@@ -109,7 +109,7 @@ class Simulator:
         step, x, u, dt = self._model.step, self.x, self.u, self.dt
         for _ in range(steps):
             x = step(x, u, dt)
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             raise ModelError(f'the state became non-finite at t = {self.t_ns * 1e-9:.6f} s')
         self.x = x
         self.t_ns += steps * self.step_ns

@@ -62,6 +62,7 @@ _D4 = struct.Struct('<4d')
 _D37 = struct.Struct('<37d')
 _ZEROS = bytes(8)
 _frames: dict[str, bytes] = {}           # frame_id -> its CDR string (length, bytes, NUL)
+_layouts: dict[tuple, bytes] = {}        # Float64MultiArray layout -> its CDR
 
 
 def _stamp(t_ns: int) -> bytes:
@@ -142,12 +143,18 @@ def imu(t_ns: int, frame_id: str, orientation: Sequence[float],
 
 def float64_multi_array(dims: Sequence[tuple[str, int, int]], data: Sequence[float],
                         data_offset: int = 0) -> bytes:
-    """std_msgs/Float64MultiArray; ``dims`` (label, size, stride) of the layout."""
-    out = ENCAPSULATION + _U32.pack(len(dims))
-    for label, size, stride in dims:
-        out = _pad(out, 4) + _string(label)
-        out = _pad(out, 4) + struct.pack('<II', size, stride)
-    out = _pad(out, 4) + _U32.pack(data_offset)
+    """std_msgs/Float64MultiArray; ``dims`` (label, size, stride) of the layout (a tuple of
+    tuples is encoded once and kept: a publisher's layout does not change)."""
+    key = (dims, data_offset) if isinstance(dims, tuple) else None
+    out = _layouts.get(key) if key is not None else None
+    if out is None:
+        out = ENCAPSULATION + _U32.pack(len(dims))
+        for label, size, stride in dims:
+            out = _pad(out, 4) + _string(label)
+            out = _pad(out, 4) + struct.pack('<II', size, stride)
+        out = _pad(out, 4) + _U32.pack(data_offset)
+        if key is not None and len(_layouts) < 64:
+            _layouts[key] = out
     return _doubles(out, data)
 
 

@@ -122,7 +122,7 @@ class DynamicsNode(BusNode):
             'apm': pub(JointState, 'truth/apm', LOCKSTEP_QOS),
             'beam': pub(Vector3Stamped, 'truth/beam', LOCKSTEP_QOS),
             'modes': pub(Float64MultiArray, 'truth/modes', LOCKSTEP_QOS)}
-        self._mode_layout = [(name, 1, 1) for name in self._sim.mode_names]
+        self._mode_layout = tuple((name, 1, 1) for name in self._sim.mode_names)
         # lock-step takes only the required inputs (an input applied whenever it arrives would
         # make the run depend on timing); real-time takes every command topic
         listened = topics if self._mode == 'lockstep' else list(COMMANDS)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
@@ -47,10 +48,15 @@ ZERO3 = (0.0, 0.0, 0.0)
 IDENTITY = (0.0, 0.0, 0.0, 1.0)     # geometry_msgs/Quaternion's default
 
 
+@functools.lru_cache(maxsize=16)
+def _rate_covariance(noise: tuple[float, ...]) -> list[float]:
+    return np.diag(np.square(noise)).ravel().tolist()
+
+
 def gyro_output(m: Measurement, params: SensorParams) -> bytes:
     """sensor_msgs/Imu: angular_velocity [rad/s], its covariance diag(noise^2); orientation
     and linear acceleration marked absent (covariance[0] = -1, sensor_msgs/Imu convention)."""
-    covariance = np.diag(np.square(params.noise)).ravel().tolist()
+    covariance = _rate_covariance(tuple(params.noise))
     return wire.imu(m.t_ns, 'body', IDENTITY, ABSENT, m.value.tolist(),
                     covariance, ZERO3, ABSENT)
 
