@@ -7,6 +7,7 @@ current state is read as plain arrays.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -30,11 +31,13 @@ class Truth(NamedTuple):
 
 
 def rotation_vector_to_quaternion(theta: np.ndarray) -> np.ndarray:
-    angle = float(np.linalg.norm(theta))
+    x, y, z = (float(v) for v in theta)      # three components: plain floats beat arrays
+    angle = math.sqrt(x * x + y * y + z * z)
     if angle < 1e-12:
-        return np.array([0.5 * theta[0], 0.5 * theta[1], 0.5 * theta[2], 1.0])
-    axis = theta / angle
-    return np.array([*(np.sin(angle / 2) * axis), np.cos(angle / 2)])
+        return np.array([0.5 * x, 0.5 * y, 0.5 * z, 1.0])
+    half = math.sin(angle / 2)
+    return np.array([half * (x / angle), half * (y / angle), half * (z / angle),
+                     math.cos(angle / 2)])
 
 
 class Simulator:

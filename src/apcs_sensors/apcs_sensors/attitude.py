@@ -26,10 +26,11 @@ def euler_321(quat: Sequence[float]) -> np.ndarray:
     q = np.asarray(quat, dtype=float)
     if q.shape != (4,):
         raise ValueError(f'a quaternion has 4 components (x, y, z, w), got shape {q.shape}')
-    norm = float(np.linalg.norm(q))
+    x, y, z, w = q.tolist()              # plain floats from here: 4 components, no arrays
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
     if not (math.isfinite(norm) and norm > 0.0):
         return np.full(3, np.nan)
-    x, y, z, w = q / norm
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     pitch = math.asin(min(1.0, max(-1.0, 2.0 * (w * y - z * x))))
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
