@@ -34,6 +34,7 @@ ROLES = ('dynamics', 'sensors', 'adcs', 'acs', 'scenario')
 NS = 1_000_000_000
 PERIOD = 10_000_000                 # one cycle: 10 ms simulated
 ACS_EVERY = 10                      # the ACS and the earth sensor at 10 Hz
+MODE_LAYOUT = tuple((f'mode{k}', 1, 1) for k in range(12))   # a tuple, as the dynamics has
 
 
 def make_node(role: str, done: list):
@@ -69,7 +70,7 @@ def make_node(role: str, done: list):
                  (pub(QuaternionStamped, 'truth/attitude'), lambda t: wire.quaternion_stamped(
                      t, 'reference', (0.0, 0.0, 0.0, 1.0))),
                  (pub(Float64MultiArray, 'truth/modes'), lambda t: wire.float64_multi_array(
-                     [(f'mode{k}', 1, 1) for k in range(12)], [0.0] * 12))]
+                     MODE_LAYOUT, [0.0] * 12))]
         state = {'t': 0, 'got': {}}
 
         def publish(t):

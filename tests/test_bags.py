@@ -183,6 +183,64 @@ def test_a_writer_process_that_cannot_write_is_an_error_naming_the_bag(tmp_path)
         writer.close()
 
 
+def make_recorder(tmp_path, every=1):
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from apcs_bags.ros.recorder_node import RecorderNode
+    from launching import domain_id
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id())
+    try:
+        node = RecorderNode(context=context, namespace='/apcs', parameter_overrides=[
+            Parameter('output', value=str(tmp_path / 'bag')),
+            Parameter('headerless_every', value=every), Parameter('writer', value='inline')])
+    except BaseException:
+        rclpy.try_shutdown(context=context)
+        raise
+    return context, node
+
+
+def modes_stamps(bag):
+    from rosbags.rosbag2 import Reader
+    with Reader(bag) as reader:
+        return sorted((timestamp, bytes(data)) for connection, timestamp, data
+                      in reader.messages() if connection.topic == '/apcs/truth/modes')
+
+
+def test_a_recorder_that_joins_a_running_system_stamps_truth_modes_with_the_latest_clock(
+        tmp_path):
+    from apcs_common.environment import ensure_dds_environment
+    ensure_dds_environment()
+    import rclpy
+
+    from apcs_common.ros import wire
+    context, node = make_recorder(tmp_path)
+    try:
+        tick = 10_000_000
+        modes = [float_array([k]) for k in range(3)]
+        node._on('/apcs/truth/modes', modes[0], True)     # history of a running system
+        for k, mode in ((5, modes[1]), (6, modes[2])):
+            node._on('/clock', wire.clock(k * tick), False)
+            node._on('/apcs/truth/modes', mode, True)
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    # no pairing by count (its first /clock is not t = 0): the latest /clock, never a wait
+    assert modes_stamps(tmp_path / 'bag') == [(5 * tick, modes[0]), (5 * tick, modes[1]),
+                                              (6 * tick, modes[2])]
+
+
+def test_an_invalid_recorder_parameter_leaves_no_bag_behind(tmp_path):
+    from apcs_common.environment import ensure_dds_environment
+    ensure_dds_environment()
+
+    from apcs_common.errors import ConfigurationError
+    with pytest.raises(ConfigurationError, match='headerless_every 0'):
+        make_recorder(tmp_path, every=0)
+    assert not (tmp_path / 'bag').exists()
+
+
 @pytest.mark.parametrize('every', [1, 2])
 def test_the_recorder_stamps_truth_modes_with_its_own_clock_whatever_arrives_first(tmp_path,
                                                                                     every):
@@ -218,3 +276,31 @@ def test_the_recorder_stamps_truth_modes_with_its_own_clock_whatever_arrives_fir
         stamped = [(timestamp, bytes(data)) for connection, timestamp, data in reader.messages()
                    if connection.topic == '/apcs/truth/modes']
     assert sorted(stamped) == [(k * every * tick, modes[k]) for k in range(4)]
+
+
+def test_apcs_launch_pairs_truth_modes_by_the_dynamics_periods_from_every_source(tmp_path):
+    from apcs_bringup.launch import with_recorder
+    from apcs_bringup.system import load_system
+    from apcs_common.errors import ConfigurationError
+    from launching import write_system
+    params = tmp_path / 'dynamics.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    clock_period: 0.01\n'
+                      '    truth:\n      modes_period: 0.03\n')
+    path = write_system(tmp_path / 'system.yaml', [
+        {'name': 'dynamics', 'executable': 'apcs-dynamics',
+         'component': 'apcs_dynamics.ros.node:DynamicsNode', 'params_file': 'dynamics.yaml'}])
+
+    def every(extra=None, inline=None):
+        system = load_system(path)
+        if inline:
+            import dataclasses
+            spec = dataclasses.replace(system.nodes[0], parameters=inline)
+            system = dataclasses.replace(system, nodes=(spec,))
+        recorder = with_recorder(system, tmp_path / 'bag', 'mcap', extra).nodes[0]
+        assert recorder.name == 'recorder'
+        return recorder.parameters['headerless_every']
+    assert every() == 3                                            # the params file
+    assert every(inline={'truth.modes_period': 0.02}) == 2         # the system file wins
+    assert every({'dynamics': {'truth.modes_period': '0.05'}}) == 5   # --set wins
+    with pytest.raises(ConfigurationError, match='whole multiple'):
+        every({'dynamics': {'truth.modes_period': '0.015'}})

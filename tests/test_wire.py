@@ -161,6 +161,12 @@ def test_other_byte_orders_and_xcdr2_align_as_their_encapsulation_says():
         assert view.vector == (0.5, -1.5, 2.25), name
     with pytest.raises(wire.WireError, match='encapsulation 0x000a unknown'):
         wire.decode(Vector3Stamped, b'\x00\x0a' + cases['XCDR1 LE'][2:])
+    # XCDR2 puts a DHEADER before sequences of strings or structures: refused by name
+    joints = wire.joint_state(0, ('a',), (1.0,))
+    modes = wire.float64_multi_array((('m', 1, 1),), (1.0,))
+    for kind, data in ((JointState, joints), (Float64MultiArray, modes)):
+        with pytest.raises(wire.WireError, match='plain XCDR2 .* not supported'):
+            wire.decode(kind, b'\x00\x07' + data[2:])
 
 
 @pytest.mark.parametrize('msg_type, data', [
@@ -196,9 +202,9 @@ def test_a_string_length_past_the_end_or_without_its_nul_is_a_wire_error():
 
 
 def test_a_stamp_outside_builtin_time_is_refused_by_name():
-    with pytest.raises(wire.WireError, match='outside builtin_interfaces/Time'):
+    with pytest.raises(wire.WireError, match='within builtin_interfaces/Time'):
         wire.vector3_stamped(2**31 * NS, 'body', (0.0, 0.0, 0.0))
-    with pytest.raises(wire.WireError, match='37 values'):
+    with pytest.raises(wire.WireError, match=r'component sizes \(4, 9, 2, 9, 3, 9\)'):
         wire.imu(0, 'body', (0, 0, 0, 1), (0,) * 9, (1, 2), (0,) * 9, (0,) * 3, (0,) * 9)
 
 

@@ -51,7 +51,9 @@ class BagWriterProcess:
         self.counts: dict[str, int] = {}
         self._child = subprocess.Popen(
             [sys.executable, '-m', 'apcs_bags.writer_process', str(self.path), storage],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE)    # its stderr is ours: the log
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE,    # its stderr is ours: the log
+            start_new_session=True)   # out of the recorder's process group: a launcher that
+        #                               SIGKILLs the group leaves it to close the bag
         table = json.dumps(list(topics.items())).encode()
         self._send(COUNT.pack(len(table)) + table)
 
@@ -75,7 +77,11 @@ class BagWriterProcess:
         try:
             self.flush()
         finally:
-            self._child.stdin.close()
+            try:
+                self._child.stdin.close()
+            except BrokenPipeError:
+                # the child is gone with data unsent; its status is the error reported below
+                self._buffer.clear()
             out = self._child.stdout.read()          # until the child closed the bag
             self._child.wait(timeout=120)
         if self._child.returncode != 0:
@@ -88,6 +94,7 @@ class BagWriterProcess:
             self._child.stdin.write(data)
             self._child.stdin.flush()
         except BrokenPipeError:
+            self._buffer.clear()
             self._child.wait(timeout=30)
             raise BagError(f'{self.path}: the bag writer process ended with status '
                            f'{self._child.returncode} (its message is in the log above)') from None

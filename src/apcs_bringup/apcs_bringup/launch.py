@@ -29,6 +29,8 @@ import threading
 import time
 from pathlib import Path
 
+import yaml
+
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
 from apcs_common.errors import ApcsError, ConfigurationError
 
@@ -77,11 +79,48 @@ class Process:
         self._thread.join(timeout=2.0)
 
 
-def with_recorder(system: System, output: Path, storage: str) -> System:
-    """The system with a recorder node writing to ``output``."""
-    dynamics = next((spec.parameters for spec in system.nodes if spec.name == 'dynamics'), {})
-    ratio = float(dynamics.get('truth.modes_period', 0.01)) / float(
-        dynamics.get('clock_period', 0.01))
+def dynamics_parameters(system: System, extra: dict[str, dict] | None = None) -> dict:
+    """The dynamics' parameters as its process gets them: params files (``ros__parameters``
+    of the node's entry or ``/**``, nested keys joined by dots), then the system file's
+    ``parameters``, then ``--set`` (``extra``)."""
+    spec = next((spec for spec in system.nodes if spec.name == 'dynamics'), None)
+    if spec is None:
+        return {}
+    values: dict = {}
+    for path in spec.params_files:
+        try:
+            data = yaml.safe_load(Path(path).read_text(encoding='utf-8')) or {}
+        except (OSError, yaml.YAMLError) as exc:
+            raise ConfigurationError(f'{path}: cannot read the dynamics params file: {exc}') \
+                from None
+        for key, entry in data.items() if isinstance(data, dict) else ():
+            if key.strip('/').split('/')[-1] in ('**', spec.name) and isinstance(entry, dict):
+                values.update(_flatten(entry.get('ros__parameters') or {}))
+    values.update(spec.parameters)
+    values.update((extra or {}).get('dynamics', {}))
+    return values
+
+
+def _flatten(mapping: dict, prefix: str = '') -> dict:
+    flat = {}
+    for key, value in mapping.items():
+        if isinstance(value, dict):
+            flat.update(_flatten(value, f'{prefix}{key}.'))
+        else:
+            flat[f'{prefix}{key}'] = value
+    return flat
+
+
+def with_recorder(system: System, output: Path, storage: str,
+                  extra: dict[str, dict] | None = None) -> System:
+    """The system with a recorder node writing to ``output`` (``extra``: the ``--set``
+    values, which the recorder's pairing of truth/modes with /clock takes into account)."""
+    dynamics = dynamics_parameters(system, extra)
+    try:
+        ratio = float(dynamics.get('truth.modes_period', 0.01)) / float(
+            dynamics.get('clock_period', 0.01))
+    except (TypeError, ValueError, ZeroDivisionError) as exc:
+        raise ConfigurationError(f'dynamics truth.modes_period / clock_period: {exc}') from None
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise ConfigurationError(f'truth.modes_period / clock_period = {ratio:g}: the recorder '
                                  'pairs truth/modes with /clock and needs a whole multiple')
@@ -298,7 +337,7 @@ def main(argv: list[str] | None = None) -> int:
                                 f'(nodes: {sorted(names)})')
             extra.setdefault(node, {})[param] = value
         if args.record:
-            system = with_recorder(system, Path(args.record).resolve(), args.storage)
+            system = with_recorder(system, Path(args.record).resolve(), args.storage, extra)
         if args.only:
             system = only(system, [name for name in args.only.split(',') if name])
         return run_system(system, args.duration, args.compose, args.domain_id, args.realtime,

@@ -60,6 +60,12 @@ class RecorderNode(BusNode):
             raise ConfigurationError(f'parameter writer {writer!r}; expected one of {WRITERS}')
         if writer == 'auto':
             writer = 'process' if local_bus.current() is not None else 'inline'
+        every = self.declare_parameter('headerless_every', 1, ParameterDescriptor(
+            description='a message without a header is published on every n-th /clock tick '
+            '(truth.modes_period / clock_period)')).value
+        if not isinstance(every, int) or every < 1:
+            raise ConfigurationError(f'parameter headerless_every {every!r}; expected an '
+                                     'integer >= 1')
         namespace = self.get_namespace()
         topics = {absolute(topic, namespace): msgtype for topic, msgtype in CONTRACT_TOPICS.items()}
         if writer == 'process':
@@ -70,13 +76,8 @@ class RecorderNode(BusNode):
                 self._bag.add_topic(name, msgtype)
         self._flushed = 0 if writer == 'process' else None
         self._latest_clock = 0
-        every = self.declare_parameter('headerless_every', 1, ParameterDescriptor(
-            description='a message without a header is published on every n-th /clock tick '
-            '(truth.modes_period / clock_period)')).value
-        if not isinstance(every, int) or every < 1:
-            raise ConfigurationError(f'parameter headerless_every {every!r}; expected an '
-                                     'integer >= 1')
         self._every = every
+        self._pairing: bool | None = None     # known at the first /clock: stamped 0 or not
         self._clocks: list[int] = []          # /clock stamps not yet paired with every topic
         self._clock_base = 0                  # index of _clocks[0] among all /clock messages
         self._headerless: dict[str, tuple[int, deque]] = {}   # topic -> (count, waiting)
@@ -94,6 +95,9 @@ class RecorderNode(BusNode):
 
     def _on(self, topic: str, data: bytes, headerless: bool) -> None:
         if headerless:
+            if self._pairing is False:
+                self._bag.write(topic, self._latest_clock, data)
+                return
             count, waiting = self._headerless.setdefault(topic, (0, deque()))
             waiting.append(data)
             self._pair(topic)
@@ -102,6 +106,8 @@ class RecorderNode(BusNode):
         self._bag.write(topic, stamp, data)
         if topic == '/clock':
             self._latest_clock = stamp
+            if self._pairing is None:
+                self._start_pairing(stamp)
             self._clocks.append(stamp)
             for name in self._headerless:
                 self._pair(name)
@@ -110,6 +116,20 @@ class RecorderNode(BusNode):
                 self._bag.flush()
                 self._flushed = stamp
             self._progress.publish(wire.clock(stamp))
+
+    def _start_pairing(self, first_clock: int) -> None:
+        """Pairing by count needs the run from t = 0; a recorder that joined later (its first
+        /clock is stamped later) stamps headerless messages with the latest /clock."""
+        self._pairing = first_clock == 0
+        if self._pairing:
+            return
+        self.get_logger().warning(
+            f'the first /clock is stamped {first_clock} ns, not 0: the recorder joined a '
+            'running system, so messages without a header (truth/modes) get the stamp of the '
+            'latest /clock, which may be a tick early')
+        for topic, (count, waiting) in self._headerless.items():
+            while waiting:
+                self._bag.write(topic, first_clock, waiting.popleft())
 
     def _pair(self, topic: str) -> None:
         """Write the waiting messages of a headerless topic whose /clock has arrived."""

@@ -19,7 +19,8 @@ register with the bus:
   ``dds='matched'`` only while the
   publisher has more matched DDS readers than the topic has subscriptions on the bus (the
   matched count is read at the start of every dispatch round, at most DISPATCH_LIMIT
-  deliveries: about 0.1 s of a composed ETS-VI run, and whenever the publisher's
+  deliveries: about 0.1 s of a composed ETS-VI run, on every wait of an idle container, and
+  whenever the publisher's
   ``get_subscription_count`` is called; asking DDS on every publish cost 5 % of a composed
   run). Readers
   the bus does not deliver to count as outside readers: other processes, plain rclpy nodes in
@@ -91,11 +92,15 @@ class LocalBus:
     def pending(self) -> bool:
         return bool(self._queue)
 
-    def dispatch(self, limit: int = DISPATCH_LIMIT) -> int:
-        """Deliver up to ``limit`` queued messages (including those queued meanwhile)."""
+    def refresh_matches(self) -> None:
+        """'matched' mode: read every publisher's DDS match count again."""
         if self.dds == 'matched':
             for publisher in self._publishers:
                 publisher.get_subscription_count()
+
+    def dispatch(self, limit: int = DISPATCH_LIMIT) -> int:
+        """Deliver up to ``limit`` queued messages (including those queued meanwhile)."""
+        self.refresh_matches()
         count = 0
         queue = self._queue
         while queue and count < limit:

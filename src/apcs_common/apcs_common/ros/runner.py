@@ -60,6 +60,7 @@ def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = No
                     bus.dispatch()
                     executor.spin_once(timeout_sec=0.0)
                 else:
+                    bus.refresh_matches()      # an outside reader may have joined meanwhile
                     executor.spin_once(timeout_sec=0.2)
         # let DDS deliver the last messages (reliable writers resend until acknowledged)
         deadline = time.monotonic() + LINGER_S

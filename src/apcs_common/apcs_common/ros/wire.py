@@ -13,9 +13,12 @@ lock-step topics:
 - ``decode(msg_type, data)`` reads a message into a read-only view: named tuples with the
   message's field names (``view.header.stamp.sec``, ``view.vector.x``, ``view.name``,
   ``view.position``), so code that reads a message reads a view unchanged. Sequences are
-  tuples. It reads XCDR1 and plain XCDR2, either byte order, whatever writer sent them (an
-  rclcpp node, another host), and raises ``WireError`` (a ValueError) naming the type and the
-  defect for a truncated or garbled payload.
+  tuples. It reads XCDR1 in either byte order, whatever writer sent them (an rclcpp node,
+  another host), and plain XCDR2 of the types without sequences of strings or structures
+  (Clock, Vector3Stamped, QuaternionStamped, Imu: XCDR2 puts a DHEADER before those
+  sequences, which this reader does not parse, so JointState and Float64MultiArray in XCDR2
+  are refused by name); it raises ``WireError`` (a ValueError) naming the type and the defect
+  for a truncated or garbled payload.
 
 Types outside ``DECODERS`` (e.g. /diagnostics) stay rclpy messages.
 """
@@ -69,9 +72,9 @@ def _stamp(t_ns: int) -> bytes:
     sec, nanosec = divmod(t_ns, NS_PER_S)
     try:
         return _TIME.pack(sec, nanosec)
-    except struct.error:
-        raise WireError(f'stamp {t_ns} ns is outside builtin_interfaces/Time (int32 seconds)') \
-            from None
+    except struct.error as exc:
+        raise WireError(f'stamp {t_ns!r} ns: {exc}; expected whole nanoseconds within '
+                        'builtin_interfaces/Time (int32 seconds)') from None
 
 
 def _string(text: str) -> bytes:
@@ -132,12 +135,14 @@ def imu(t_ns: int, frame_id: str, orientation: Sequence[float],
         angular_velocity_covariance: Sequence[float], linear_acceleration: Sequence[float],
         linear_acceleration_covariance: Sequence[float]) -> bytes:
     """sensor_msgs/Imu (orientation x, y, z, w; covariances row-major 3 x 3)."""
+    parts = (orientation, orientation_covariance, angular_velocity,
+             angular_velocity_covariance, linear_acceleration, linear_acceleration_covariance)
+    sizes = tuple(len(part) for part in parts)
+    if sizes != (4, 9, 3, 9, 3, 9):
+        raise WireError(f'sensor_msgs/Imu: component sizes {sizes}, expected (4, 9, 3, 9, 3, 9)')
     values = (*orientation, *orientation_covariance, *angular_velocity,
               *angular_velocity_covariance, *linear_acceleration,
               *linear_acceleration_covariance)
-    if len(values) != 37:
-        raise WireError(f'sensor_msgs/Imu needs 4 + 9 + 3 + 9 + 3 + 9 = 37 values, got '
-                        f'{len(values)}')
     return _pad(_header(t_ns, frame_id), 8) + _D37.pack(*values)
 
 
@@ -145,7 +150,8 @@ def float64_multi_array(dims: Sequence[tuple[str, int, int]], data: Sequence[flo
                         data_offset: int = 0) -> bytes:
     """std_msgs/Float64MultiArray; ``dims`` (label, size, stride) of the layout (a tuple of
     tuples is encoded once and kept: a publisher's layout does not change)."""
-    key = (dims, data_offset) if isinstance(dims, tuple) else None
+    key = (dims, data_offset) if isinstance(dims, tuple) and all(
+        isinstance(dim, tuple) for dim in dims) else None
     out = _layouts.get(key) if key is not None else None
     if out is None:
         out = ENCAPSULATION + _U32.pack(len(dims))
@@ -233,7 +239,14 @@ def _quaternion_stamped(r: _Reader) -> QuaternionStamped:
     return QuaternionStamped(r.header(), Quaternion(*r.doubles(4)))
 
 
+def _no_xcdr2_sequences(r: _Reader, name: str) -> None:
+    if r.maxalign == 4:
+        raise WireError(f'plain XCDR2 {name} (DHEADERs before its sequences) is not supported; '
+                        'send XCDR1, as ROS 2 does by default')
+
+
 def _joint_state(r: _Reader) -> JointState:
+    _no_xcdr2_sequences(r, 'sensor_msgs/JointState')
     header = r.header()
     names = tuple(r.string() for _ in range(r.count()))
     return JointState(header, names, r.double_sequence(), r.double_sequence(),
@@ -248,6 +261,7 @@ def _imu(r: _Reader) -> Imu:
 
 
 def _float64_multi_array(r: _Reader) -> Float64MultiArray:
+    _no_xcdr2_sequences(r, 'std_msgs/Float64MultiArray')
     dims = []
     for _ in range(r.count()):
         label = r.string()
