@@ -25,10 +25,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import signal
-import subprocess
 import sys
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import ping_chain  # noqa: E402  (its process runner)
 
 ROLES = ('dynamics', 'sensors', 'adcs', 'acs', 'scenario')
 NS = 1_000_000_000
@@ -190,24 +192,7 @@ def run(roles: list[str], seconds: float, compose: bool) -> None:
 def measure(seconds: float, compose: bool) -> float:
     """Cycles per second of the contract's message pattern (run from another script too)."""
     me = [sys.executable, os.path.abspath(__file__), '--seconds', str(seconds)]
-    if compose:
-        out = subprocess.run(me + ['--role', 'all'], capture_output=True, text=True,
-                             timeout=120)
-        return float(out.stdout.strip().splitlines()[-1])
-    others = [subprocess.Popen(me + ['--role', role], stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL) for role in ROLES[1:]]
-    try:
-        out = subprocess.run(me + ['--role', 'dynamics'], capture_output=True, text=True,
-                             timeout=120)
-        return float(out.stdout.strip().splitlines()[-1])
-    finally:
-        for process in others:
-            process.send_signal(signal.SIGINT)
-            try:
-                process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+    return ping_chain.run_roles(me, list(ROLES), compose)
 
 
 def main() -> int:

@@ -79,13 +79,22 @@ def measure(hops: int, seconds: float, compose: bool, qos_name: str) -> float:
     """Cycles per second of a ``hops``-node ring (run from another script too)."""
     me = [sys.executable, os.path.abspath(__file__), '--hops', str(hops), '--seconds', str(seconds),
           '--qos', qos_name]
+    return run_roles(me, [str(i) for i in range(hops)], compose)
+
+
+def run_roles(command: list[str], roles: list[str], compose: bool) -> float:
+    """Run ``command --role R`` for every role, each in its own process (the first one
+    measures, the others serve until SIGINT), or once with ``--role all`` when ``compose``;
+    return the number the measuring process prints last."""
     if compose:
-        out = subprocess.run(me + ['--role', 'all'], capture_output=True, text=True, timeout=120)
+        out = subprocess.run(command + ['--role', 'all'], capture_output=True, text=True,
+                             timeout=120)
         return float(out.stdout.strip().splitlines()[-1])
-    others = [subprocess.Popen(me + ['--role', str(i)], stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL) for i in range(1, hops)]
+    others = [subprocess.Popen(command + ['--role', role], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL) for role in roles[1:]]
     try:
-        out = subprocess.run(me + ['--role', '0'], capture_output=True, text=True, timeout=120)
+        out = subprocess.run(command + ['--role', roles[0]], capture_output=True, text=True,
+                             timeout=120)
         return float(out.stdout.strip().splitlines()[-1])
     finally:
         for process in others:

@@ -247,17 +247,10 @@ def test_the_recorder_stamps_truth_modes_with_its_own_clock_whatever_arrives_fir
     from apcs_common.environment import ensure_dds_environment
     ensure_dds_environment()
     import rclpy
-    from rclpy.parameter import Parameter
 
-    from apcs_bags.ros.recorder_node import RecorderNode
     from apcs_common.ros import wire
-    from launching import domain_id
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain_id())
+    context, node = make_recorder(tmp_path, every)
     try:
-        node = RecorderNode(context=context, namespace='/apcs', parameter_overrides=[
-            Parameter('output', value=str(tmp_path / 'bag')),
-            Parameter('headerless_every', value=every), Parameter('writer', value='inline')])
         modes = [float_array([k]) for k in range(4)]
         tick = 10_000_000
         clock = lambda k: node._on('/clock', wire.clock(k * tick), False)  # noqa: E731
@@ -271,11 +264,7 @@ def test_the_recorder_stamps_truth_modes_with_its_own_clock_whatever_arrives_fir
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
-    from rosbags.rosbag2 import Reader
-    with Reader(tmp_path / 'bag') as reader:
-        stamped = [(timestamp, bytes(data)) for connection, timestamp, data in reader.messages()
-                   if connection.topic == '/apcs/truth/modes']
-    assert sorted(stamped) == [(k * every * tick, modes[k]) for k in range(4)]
+    assert modes_stamps(tmp_path / 'bag') == [(k * every * tick, modes[k]) for k in range(4)]
 
 
 def test_apcs_launch_pairs_truth_modes_by_the_dynamics_periods_from_every_source(tmp_path):

@@ -122,20 +122,14 @@ class AdcsController:
 
     def __init__(self, params: AdcsParams, state: ControllerState | None = None):
         self.params = params
-        self._binv = params.beam_to_drive
-        self._a = rate_filter_pole(params)
-        self._f = rolloff_coefficients(params)
-        self._kp, self._ki, self._kd = (params.vector(n) for n in ('kp', 'ki', 'kd'))
-        self._b = params.vector('setpoint_weight')
-        self._limit = params.vector('torque_limit')
+        # per-axis coefficients as plain floats (step() works in floats)
+        self._binv = params.beam_to_drive.tolist()
+        self._a = rate_filter_pole(params).tolist()
+        self._f = tuple(c.tolist() for c in rolloff_coefficients(params))
+        self._kp, self._ki, self._kd, self._b, self._limit = (
+            params.vector(n).tolist()
+            for n in ('kp', 'ki', 'kd', 'setpoint_weight', 'torque_limit'))
         self._max_missing = int(math.floor(params.max_hold / params.period + 1e-9))
-        # the same as floats, for step()
-        self._binv_f = self._binv.tolist()
-        self._a_f, self._b_f, self._limit_f = (v.tolist() for v in (self._a, self._b,
-                                                                     self._limit))
-        self._kp_f, self._ki_f, self._kd_f = (v.tolist() for v in (self._kp, self._ki,
-                                                                   self._kd))
-        self._f_f = tuple(np.asarray(c, dtype=float).tolist() for c in self._f)
         self.state = initial_state() if state is None else state
         self.status = StepStatus(False, False, np.zeros(2, bool), np.zeros(2, bool), False)
 
@@ -166,12 +160,12 @@ class AdcsController:
             return torque.copy()
         # the equations of the module docstring per axis in plain floats (for two axes about
         # 3 x faster than the same operations on arrays)
-        (b00, b01), (b10, b11) = self._binv_f
+        (b00, b01), (b10, b11) = self._binv
         r0, r1 = rf.tolist()
         c0, c1 = command.tolist()
         d0, d1 = r0 - c0, r1 - c1
         e = (b00 * d0 + b01 * d1, b10 * d0 + b11 * d1)
-        weight = self._b_f
+        weight = self._b
         p0, p1 = b00 * c0 + b01 * c1, b10 * c0 + b11 * c1
         e_p = (b00 * r0 + b01 * r1 - weight[0] * p0, b10 * r0 + b11 * r1 - weight[1] * p1)
         theta_f = theta.tolist()
@@ -183,8 +177,8 @@ class AdcsController:
             difference = (0.0, 0.0)
         rate_prev, integral_prev = s.rate.tolist(), s.integral.tolist()
         rolloff_prev = s.rolloff.tolist()
-        a, kp, ki, kd, limit = self._a_f, self._kp_f, self._ki_f, self._kd_f, self._limit_f
-        b0, b1, b2, a1, a2 = self._f_f
+        a, kp, ki, kd, limit = self._a, self._kp, self._ki, self._kd, self._limit
+        b0, b1, b2, a1, a2 = self._f
         period = self.params.period
         rate, integral, rolloff, torque = [], [], [], []
         high, low, frozen = [], [], []
