@@ -137,17 +137,12 @@ class _LocalPublisher:
         """Publish ``msg``: an rclpy message of the publisher's type, or its CDR bytes."""
         bus = self._bus
         queue = bus._queue
-        data = msg if isinstance(msg, bytes) else None
-        typed = None if data is not None else msg
+        forms = [None, None]            # [typed, raw]: each converted once, when first wanted
         for callback, raw in self._subscribers:
-            if raw:
-                if data is None:
-                    data = canonical(typed, serialize_message(typed))
-                queue.append((callback, data))
-            else:
-                if typed is None:
-                    typed = wire.message(self._publisher.msg_type, data)
-                queue.append((callback, typed))
+            form = forms[raw]
+            if form is None:
+                form = forms[raw] = _form(self._publisher.msg_type, msg, raw)
+            queue.append((callback, form))
         if not bus.spinning:          # before the spin: kept for subscriptions made later
             bus._history.setdefault(self._topic, deque(maxlen=HISTORY)).append(
                 (self._publisher.msg_type, msg))
