@@ -46,7 +46,7 @@ def make_node(role: str, done: list):
     from sensor_msgs.msg import Imu, JointState
     from std_msgs.msg import Float64MultiArray
 
-    from apcs_common.ros import wire
+    from apcs_common import wire
     from apcs_common.ros.local_bus import BusNode
     from apcs_common.ros.qos import LOCKSTEP_QOS
 

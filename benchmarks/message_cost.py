@@ -32,7 +32,7 @@ def reader(mode: str, count: int) -> None:
     from geometry_msgs.msg import Vector3Stamped
     from rclpy.experimental import EventsExecutor
 
-    from apcs_common.ros import wire
+    from apcs_common import wire
     from apcs_common.ros.qos import LOCKSTEP_QOS
     rclpy.init()
     node = rclpy.create_node('cost_reader')
@@ -64,7 +64,7 @@ def writer(mode: str, count: int) -> None:
     import rclpy
     from geometry_msgs.msg import Vector3Stamped
 
-    from apcs_common.ros import wire
+    from apcs_common import wire
     from apcs_common.ros.convert import vector3_stamped
     from apcs_common.ros.qos import LOCKSTEP_QOS
     rclpy.init()

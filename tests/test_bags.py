@@ -121,7 +121,7 @@ TOPICS = {'/apcs/truth/modes': 'std_msgs/msg/Float64MultiArray', '/clock': 'rosg
 
 def test_a_bag_written_by_the_writer_process_equals_one_written_inline(tmp_path):
     from apcs_bags.writer_process import FLUSH_BYTES, BagWriterProcess
-    from apcs_common.ros import wire
+    from apcs_common import wire
     messages = [('/apcs/truth/modes', k * 10_000_000, float_array(np.arange(100) + k))
                 for k in range(3000)]                  # 2.6 MiB: several automatic flushes
     messages += [('/clock', k * 10_000_000, wire.clock(k * 10_000_000)) for k in range(3000)]
@@ -214,7 +214,7 @@ def test_a_recorder_that_joins_a_running_system_stamps_truth_modes_with_the_late
     ensure_dds_environment()
     import rclpy
 
-    from apcs_common.ros import wire
+    from apcs_common import wire
     context, node = make_recorder(tmp_path)
     try:
         tick = 10_000_000
@@ -248,7 +248,7 @@ def test_the_recorder_stamps_truth_modes_with_its_own_clock_whatever_arrives_fir
     ensure_dds_environment()
     import rclpy
 
-    from apcs_common.ros import wire
+    from apcs_common import wire
     context, node = make_recorder(tmp_path, every)
     try:
         modes = [float_array([k]) for k in range(4)]

@@ -231,6 +231,7 @@ def test_with_sim_time_the_dynamics_sets_its_own_clock_instead_of_taking_its_clo
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
+    from apcs_common import wire
     from apcs_dynamics.ros.node import DynamicsNode
     from launching import domain_id
     context = rclpy.Context()
@@ -248,7 +249,9 @@ def test_with_sim_time_the_dynamics_sets_its_own_clock_instead_of_taking_its_clo
         assert 'dynamics' not in readers             # no subscription to its own /clock
         assert node.get_clock().ros_time_is_active
         assert node.get_clock().now().nanoseconds == 0    # t = 0 published, clock set
-        node._integrate_to(30_000_000)                    # 30 ms, /clock every 10 ms
+        for t in (0, 10_000_000, 20_000_000):     # the inputs of 0, 10, 20 ms: on to 30 ms
+            node._on_message('disturbance/torque', wire.vector3_stamped(t, 'body', (0, 0, 0)))
+        assert node.core.t_ns == 30_000_000               # /clock every 10 ms
         assert node.get_clock().now().nanoseconds == 30_000_000
         node.destroy_node()
     finally:

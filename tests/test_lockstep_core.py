@@ -7,8 +7,7 @@ import pytest
 
 from apcs_bringup.scenario import parse_scenario
 from apcs_common.errors import ConfigurationError
-from apcs_common.lockstep import TickGate, period_ns, seconds_to_ns
-from apcs_dynamics.schedule import InputSchedule, RequiredInput
+from apcs_common.lockstep import InputSchedule, RequiredInput, TickGate, period_ns, seconds_to_ns
 
 MS = 1_000_000
 
@@ -49,8 +48,8 @@ def test_periods_must_be_multiples_of_the_step_and_times_finite():
 
 
 def schedule():
-    return InputSchedule([RequiredInput('acs/torque', 100 * MS, 5.0),
-                          RequiredInput('adcs/torque', 10 * MS, 1.0)])
+    return InputSchedule([RequiredInput('acs/torque', 100 * MS),
+                          RequiredInput('adcs/torque', 10 * MS)])
 
 
 def test_the_dynamics_waits_for_the_inputs_due_at_each_step():

@@ -1,4 +1,4 @@
-"""The wire form of the lock-step messages (apcs_common.ros.wire) against rclpy's own CDR
+"""The wire form of the lock-step messages (apcs_common.wire) against rclpy's own CDR
 (``serialize_message``, the rmw type support), against hand-assembled payloads of the other
 encapsulations, and on the bus and over DDS through ``BusNode.create_reader``."""
 
@@ -25,7 +25,8 @@ from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension  # noqa: E402
 
-from apcs_common.ros import local_bus, wire  # noqa: E402
+from apcs_common import wire  # noqa: E402
+from apcs_common.ros import local_bus  # noqa: E402
 from apcs_common.ros.cdr import canonical  # noqa: E402
 from apcs_common.ros.qos import LOCKSTEP_QOS  # noqa: E402
 from launching import domain_id  # noqa: E402
@@ -96,6 +97,27 @@ def test_encoders_write_the_bytes_dds_carries_for_random_messages():
         assert wire.float64_multi_array(dims, data, 3) == cdr(msg)
         for _ in range(2):                   # a tuple layout is encoded once, then kept
             assert wire.float64_multi_array(tuple(dims), data, 3) == cdr(msg)
+
+
+def test_diagnostic_array_encoder_writes_the_bytes_dds_carries():
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    rng = random.Random(7)
+    levels = list(wire.DIAGNOSTIC_LEVELS)
+
+    def text():
+        return ''.join(rng.choice('ab: é/') for _ in range(rng.randrange(0, 12)))
+    for _ in range(200):
+        t = rng.randrange(0, 2**31 * NS)
+        statuses = [(rng.choice(levels), text(), text(), text(),
+                     [(text(), text()) for _ in range(rng.randrange(0, 4))])
+                    for _ in range(rng.randrange(0, 4))]
+        msg = DiagnosticArray()
+        msg.header.stamp = stamp(t)
+        msg.status = [DiagnosticStatus(level=bytes((wire.DIAGNOSTIC_LEVELS[level],)), name=name,
+                                       message=message, hardware_id=hardware,
+                                       values=[KeyValue(key=k, value=v) for k, v in values])
+                      for level, name, message, hardware, values in statuses]
+        assert wire.diagnostic_array(t, statuses) == cdr(msg)
 
 
 def test_decoders_read_what_rclpy_serialises_field_for_field():
@@ -209,9 +231,9 @@ def test_a_stamp_outside_builtin_time_is_refused_by_name():
 
 
 def test_message_gives_rclpy_messages_for_typed_readers():
-    assert wire.message(Clock, wire.clock(3 * NS + 4)) == Clock(clock=Time(sec=3, nanosec=4))
+    assert local_bus.typed_message(Clock, wire.clock(3 * NS + 4)) == Clock(clock=Time(sec=3, nanosec=4))
     data = wire.joint_state(NS, ('a',), effort=(2.5,), frame_id='apm')
-    assert wire.message(JointState, data) == deserialize_message(data, JointState)
+    assert local_bus.typed_message(JointState, data) == deserialize_message(data, JointState)
 
 
 # -- readers on the bus and over DDS -----------------------------------------------------------

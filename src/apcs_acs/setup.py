@@ -32,5 +32,9 @@ setup(
             'apcs-acs = apcs_acs.ros.node:main',
             'apcs-acs-design = apcs_acs.design:main',
         ],
+        # the node's pure core for each console script (apcs-launch --engine inprocess)
+        'apcs.cores': [
+            'apcs-acs = apcs_acs.core:AcsCore',
+        ],
     },
 )

@@ -33,5 +33,10 @@ setup(
             'apcs-adcs-design = apcs_adcs.design:main',
             'apcs-mirror-pd = apcs_adcs.ros.mirror_node:main',
         ],
+        # the node's pure core for each console script (apcs-launch --engine inprocess)
+        'apcs.cores': [
+            'apcs-adcs = apcs_adcs.core:AdcsCore',
+            'apcs-mirror-pd = apcs_adcs.core:MirrorPdCore',
+        ],
     },
 )

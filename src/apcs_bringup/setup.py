@@ -30,5 +30,9 @@ setup(
             'apcs-launch = apcs_bringup.launch:main',
             'apcs-scenario = apcs_bringup.ros.scenario_node:main',
         ],
+        # the node's pure core for each console script (apcs-launch --engine inprocess)
+        'apcs.cores': [
+            'apcs-scenario = apcs_bringup.scenario:ScenarioCore',
+        ],
     },
 )

@@ -32,5 +32,9 @@ setup(
             'apcs-plant-response = apcs_dynamics.cli.response:main',
             'apcs-dynamics = apcs_dynamics.ros.node:main',
         ],
+        # the node's pure core for each console script (apcs-launch --engine inprocess)
+        'apcs.cores': [
+            'apcs-dynamics = apcs_dynamics.core:DynamicsCore',
+        ],
     },
 )

@@ -30,5 +30,9 @@ setup(
         'console_scripts': [
             'apcs-sensors = apcs_sensors.ros.node:main',
         ],
+        # the node's pure core for each console script (apcs-launch --engine inprocess)
+        'apcs.cores': [
+            'apcs-sensors = apcs_sensors.core:SensorsCore',
+        ],
     },
 )

@@ -18,13 +18,12 @@ from typing import Any
 
 import numpy as np
 
+from apcs_common.params import ROS_KEYS, ros_parameters
+
 from .errors import ParameterError
 
 AXES = ('x', 'y', 'z')
 Vector3 = tuple[float, float, float]
-
-# Keys that a parameter file may hold for every ROS node and that the controller ignores.
-ROS_KEYS = frozenset({'use_sim_time'})
 
 # The default design for the representative ETS-VI (ros2_ws/config/plants/ets6.yaml); the
 # reasoning is in src/apcs_acs/README.md ("Design") and in config/acs.yaml, which holds the
@@ -170,25 +169,9 @@ def default_params() -> AcsParams:
 
 
 def load_params_file(path: str | Path, node: str = 'acs') -> AcsParams:
-    """Read a ROS 2 parameter file: the section ``/**`` or ``<node>`` (either may carry a
-    namespace prefix, e.g. ``/apcs/acs``), key ``ros__parameters``."""
-    import yaml
-
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except FileNotFoundError:
-        raise ParameterError(f'{path}: no such parameter file') from None
-    except yaml.YAMLError as exc:
-        raise ParameterError(f'{path}: not valid YAML: {exc}') from None
-    if not isinstance(data, Mapping):
-        raise ParameterError(f'{path}: expected a mapping of node names at the top level')
-    for key, section in data.items():
-        name = str(key).rstrip('/').rpartition('/')[2]
-        if name in ('**', node) and isinstance(section, Mapping) \
-                and isinstance(section.get('ros__parameters'), Mapping):
-            return AcsParams.from_mapping(section['ros__parameters'], source=str(path))
-    raise ParameterError(f"{path}: no '/**' or '{node}' section with 'ros__parameters'")
+    """Read a ROS 2 parameter file (``apcs_common.params.ros_parameters``: the sections
+    ``/**``, ``<node>`` or ``/<namespace>/<node>``, key ``ros__parameters``)."""
+    return AcsParams.from_mapping(ros_parameters(path, node, required=True), source=str(path))
 
 
 def field_names() -> tuple[str, ...]:

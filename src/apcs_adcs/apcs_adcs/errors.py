@@ -6,11 +6,7 @@ start-up as a configuration error (exit status 2), and from the matching built-i
 callers who do not know apcs can still catch them.
 """
 
-from apcs_common.errors import ApcsError, ConfigurationError
-
-
-class ParameterError(ConfigurationError):
-    """A controller parameter is malformed or out of range (also a ``ValueError``)."""
+from apcs_common.errors import ApcsError, ParameterError  # the one ParameterError class
 
 
 class MeasurementError(ApcsError, ValueError):

@@ -24,10 +24,11 @@ from typing import Any
 
 import numpy as np
 
+from apcs_common.params import ROS_KEYS, ros_parameters
+
 from .errors import MeasurementError, ParameterError
 
 NODE_NAME = 'mirror_pd'
-ROS_KEYS = frozenset({'use_sim_time'})
 
 # The design for apparatus 2 (MIRROR_PD.md "Design"): I_AS = 5.0e-4 kg m^2 (Table 2), k_p = 0
 # (plants/apparatus2.yaml), closed-loop drive pair wn = 2 pi rad/s, zeta = 0.7.
@@ -193,10 +194,10 @@ def _error(name: str, value: Any, expected: str) -> ParameterError:
 
 def load_params_file(path, node_name: str = NODE_NAME) -> MirrorPdParams:
     """The ``ros__parameters`` of ``/**`` and of ``node_name`` in a ROS 2 parameter file
-    (node-specific values win, ``params.ros_parameters``), validated.
+    (node-specific values win, ``apcs_common.params.ros_parameters``), validated.
 
     Raises:
         ParameterError: naming the file and the problem.
     """
-    from .params import ros_parameters
-    return MirrorPdParams.from_mapping(ros_parameters(path, node_name), where=str(path))
+    return MirrorPdParams.from_mapping(ros_parameters(path, node_name, required=True),
+                                       where=str(path))

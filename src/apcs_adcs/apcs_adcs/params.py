@@ -21,12 +21,13 @@ from typing import Any
 
 import numpy as np
 
+from apcs_common.params import ROS_KEYS, ros_parameters
+
 from .errors import ParameterError
 
 AXES = ('apm_az', 'apm_el')          # drive axes = joint names of sensors/apm and adcs/torque
 BEAM_AXES = ('x', 'y')               # beam angles of sensors/rf and adcs/command
 NODE_NAME = 'adcs'
-ROS_KEYS = frozenset({'use_sim_time'})   # ROS-wide keys a parameter file may hold; ignored here
 
 # The default design for the representative ETS-VI (ros2_ws/config/plants/ets6.yaml); the
 # reasoning is in src/apcs_adcs/README.md ("Design"), the numbers in config/adcs.yaml.
@@ -182,45 +183,15 @@ class AdcsParams:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
 
 
-def ros_parameters(path: str | Path, node_name: str) -> dict[str, Any]:
-    """The ``ros__parameters`` of ``/**`` and of ``node_name`` (or ``/node_name``) in a ROS 2
-    parameter file, merged (node-specific values win).
-
-    Raises:
-        ParameterError: naming the file and the problem.
-    """
-    import yaml
-
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except FileNotFoundError:
-        raise ParameterError(f'{path}: no such parameter file') from None
-    except yaml.YAMLError as exc:
-        raise ParameterError(f'{path}: not valid YAML: {exc}') from None
-    if not isinstance(data, Mapping):
-        raise ParameterError(f'{path}: expected a mapping of node names at the top level')
-    merged: dict[str, Any] = {}
-    for key in ('/**', node_name, f'/{node_name}'):
-        section = data.get(key)
-        if section is None:
-            continue
-        if not isinstance(section, Mapping) or not isinstance(
-                section.get('ros__parameters'), Mapping):
-            raise ParameterError(f'{path}: {key}: expected a "ros__parameters" mapping')
-        merged.update(section['ros__parameters'])
-    if not merged:
-        raise ParameterError(f'{path}: no "/**" or "{node_name}" section with ros__parameters')
-    return merged
-
-
 def load_params_file(path: str | Path, node_name: str = NODE_NAME) -> AdcsParams:
-    """Read a ROS 2 parameter file (:func:`ros_parameters`) into validated parameters.
+    """Read a ROS 2 parameter file (``apcs_common.params.ros_parameters``) into validated
+    parameters.
 
     Raises:
         ParameterError: naming the file and the problem.
     """
-    return AdcsParams.from_mapping(ros_parameters(path, node_name), where=str(path))
+    return AdcsParams.from_mapping(ros_parameters(path, node_name, required=True),
+                                   where=str(path))
 
 
 def _error(name: str, value: Any, expected: str) -> ParameterError:

@@ -1,6 +1,18 @@
-"""apcs-launch: start every node of a system description, each in its own process.
+"""apcs-launch: run every node of a system description, on one of three transports.
 
-    apcs-launch SYSTEM.yaml [--duration SECONDS] [--compose] [--domain-id N] [--realtime]
+    apcs-launch SYSTEM.yaml [--duration SECONDS] [--engine processes|composed|inprocess]
+                            [--compose] [--domain-id N] [--realtime] [--record DIR]
+
+Transports (``--engine``; all give the same run, byte for byte, docs/LOCKSTEP.md):
+
+- ``processes`` (default): one process per node over DDS;
+- ``composed`` (``--compose``, or the system's ``containers``): nodes in one process on one
+  executor, as ROS 2 component containers do, on the in-process bus;
+- ``inprocess``: the nodes' pure cores in one Python loop, no rclpy, no DDS
+  (``engine.py``); a node without a pure core is refused, naming it.
+
+Before anything starts, the dynamics' input periods are derived from the publishers' own
+parameters (a system that states them and disagrees is refused). Over DDS:
 
 - every process gets the project's DDS environment (loopback-only profile unless
   APCS_DDS_PROFILE names another) and one ROS_DOMAIN_ID, chosen per run unless given;
@@ -11,8 +23,6 @@
   node died, else the failing node is named and the status is non-zero. Another node dying
   ends the run at once (``on_node_exit: stop``, the default) or is reported and left to the
   dynamics' timeout rule (``on_node_exit: continue``; the status is still non-zero);
-- ``--compose`` (or the system's ``containers``) places nodes in one process on one executor,
-  as ROS 2 component containers do.
 """
 
 from __future__ import annotations
@@ -29,10 +39,10 @@ import threading
 import time
 from pathlib import Path
 
-import yaml
-
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
 from apcs_common.errors import ApcsError, ConfigurationError
+from apcs_common.lockstep import seconds_to_ns
+from apcs_common.params import resolve
 
 from .system import NodeSpec, System, load_system
 
@@ -40,6 +50,7 @@ GRACE_S = 5.0
 DRAIN_S = 1.0        # the recorder's time to write what is still in flight
 EXIT_NODE_FAILED = 1
 EXIT_CONFIGURATION = 2
+ENGINES = ('processes', 'composed', 'inprocess')
 
 
 class _RunOver(Exception):
@@ -80,35 +91,68 @@ class Process:
 
 
 def dynamics_parameters(system: System, extra: dict[str, dict] | None = None) -> dict:
-    """The dynamics' parameters as its process gets them: params files (``ros__parameters``
-    of the node's entry or ``/**``, nested keys joined by dots), then the system file's
-    ``parameters``, then ``--set`` (``extra``)."""
+    """The dynamics' parameters as its node gets them (``apcs_common.params.resolve``: params
+    files, then the system file's ``parameters``, then ``--set``, ``extra``)."""
     spec = next((spec for spec in system.nodes if spec.name == 'dynamics'), None)
     if spec is None:
         return {}
-    values: dict = {}
-    for path in spec.params_files:
-        try:
-            data = yaml.safe_load(Path(path).read_text(encoding='utf-8')) or {}
-        except (OSError, yaml.YAMLError) as exc:
-            raise ConfigurationError(f'{path}: cannot read the dynamics params file: {exc}') \
-                from None
-        for key, entry in data.items() if isinstance(data, dict) else ():
-            if key.strip('/').split('/')[-1] in ('**', spec.name) and isinstance(entry, dict):
-                values.update(_flatten(entry.get('ros__parameters') or {}))
-    values.update(spec.parameters)
-    values.update((extra or {}).get('dynamics', {}))
-    return values
+    return resolve(spec.name, system.namespace, spec.params_files, spec.parameters,
+                   (extra or {}).get('dynamics'))
 
 
-def _flatten(mapping: dict, prefix: str = '') -> dict:
-    flat = {}
-    for key, value in mapping.items():
-        if isinstance(value, dict):
-            flat.update(_flatten(value, f'{prefix}{key}.'))
-        else:
-            flat[f'{prefix}{key}'] = value
-    return flat
+def derive_input_periods(system: System, extra: dict[str, dict]) -> dict[str, dict]:
+    """One statement of each period: the dynamics' ``input_periods`` from the period at which
+    each input's publisher in the system publishes it (its pure core, built from its own
+    parameters), added to ``extra``. A period the system states (params file, ``parameters``
+    or ``--set``) that disagrees with its publisher is refused; an input whose publisher has
+    no pure core (a user's own node) or runs elsewhere keeps the stated or default period.
+
+    Raises:
+        ConfigurationError: a disagreement, naming the topic, both periods and the publisher.
+    """
+    from apcs_dynamics.core import DEFAULT_INPUTS
+
+    from .engine import absolute, build_core, core_path
+    if not any(spec.name == 'dynamics' for spec in system.nodes):
+        return extra
+    values = dynamics_parameters(system, extra)
+    topics = values.get('input_topics', list(DEFAULT_INPUTS))
+    stated = values.get('input_periods')
+    if (isinstance(topics, str) or not isinstance(topics, (list, tuple))
+            or (stated is not None and (not isinstance(stated, (list, tuple))
+                                        or len(stated) != len(topics)))):
+        return extra          # malformed: the dynamics refuses it, naming it
+    publishers: dict[str, tuple[str, int]] = {}
+    for spec in system.nodes:
+        if spec.name == 'dynamics' or core_path(spec) is None:
+            continue
+        core = build_core(system, spec, extra.get(spec.name), check_unknown=False)
+        for topic, period in core.output_periods.items():
+            publishers[absolute(topic, system.namespace)] = (spec.name, period)
+    periods = []
+    for i, topic in enumerate(topics):
+        known = publishers.get(absolute(str(topic), system.namespace))
+        given = stated[i] if stated is not None else None
+        if known is None:
+            periods.append(given if given is not None
+                           else DEFAULT_INPUTS.get(topic, (0.01, 0))[0])
+            continue
+        node, period = known
+        if given is not None:
+            try:
+                agrees = seconds_to_ns(float(given)) == period
+            except (TypeError, ValueError):
+                return extra      # not a time: the dynamics refuses it, naming it
+            if not agrees:
+                raise ConfigurationError(
+                    f"{system.path}: the dynamics' input_periods gives {topic} a period of "
+                    f'{given} s, but {node} publishes it every {period * 1e-9:g} s (its own '
+                    'parameters); leave input_periods out (apcs-launch derives it) or make '
+                    'the two agree')
+        periods.append(period * 1e-9)
+    extra = {name: dict(values) for name, values in extra.items()}
+    extra.setdefault('dynamics', {})['input_periods'] = [float(p) for p in periods]
+    return extra
 
 
 def with_recorder(system: System, output: Path, storage: str,
@@ -280,6 +324,31 @@ def run_system(system: System, duration: float | None = None, compose: bool = Fa
     return status
 
 
+def run_engine(system: System, duration: float | None, realtime: bool,
+               extra: dict[str, dict], record: Path | None, storage: str) -> int:
+    """The system's cores in this process (``engine.py``): status 0 when the dynamics
+    finished, 1 when its rule stopped the run."""
+    from .engine import run_inprocess
+    extra = {name: dict(values) for name, values in extra.items()}
+    dynamics = extra.setdefault('dynamics', {})
+    if duration is not None:
+        dynamics['end_time'] = float(duration)
+    if realtime:
+        dynamics['mode'] = 'realtime'
+    print(f'[apcs-launch] {system.name}: {len(system.nodes)} nodes in process (no DDS)',
+          flush=True)
+    result = run_inprocess(system, extra, record, storage)
+    if result.bag is not None:
+        counts = ', '.join(f'{t} {n}' for t, n in sorted(result.counts.items()))
+        print(f'[apcs-launch] closed {result.bag}: {counts}', flush=True)
+    finished = result.exit_code == 0
+    print(f'[apcs-launch] dynamics ' + ('finished' if finished else
+                                        f'stopped with status {result.exit_code}') +
+          f': {result.simulated_s:g} s simulated in {result.wall_s:.3f} s wall '
+          f'({result.speed:.1f} x real time)', flush=True)
+    return 0 if finished else EXIT_NODE_FAILED
+
+
 def shutdown(processes: list[Process]) -> None:
     """Stop every process: the recorder last, after a drain, so that what the others sent is
     written; each gets SIGINT, then SIGTERM and SIGKILL if it does not stop in time."""
@@ -309,8 +378,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='apcs-launch', description=__doc__.split('\n')[0])
     parser.add_argument('system', help='system description (YAML)')
     parser.add_argument('--duration', type=float, help='simulated seconds to run')
+    parser.add_argument('--engine', choices=ENGINES, default=None,
+                        help='transport: one process per node over DDS (processes, the '
+                        'default), composed in one process on the in-process bus (composed), '
+                        'or the pure cores in one loop without middleware (inprocess)')
     parser.add_argument('--compose', action='store_true',
-                        help='all nodes in one process on one executor')
+                        help='all nodes in one process on one executor (= --engine composed)')
     parser.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID (default: one per run)')
     parser.add_argument('--realtime', action='store_true', help='pace to the wall clock')
     parser.add_argument('--record', metavar='DIR', help='record every topic to this bag folder')
@@ -336,12 +409,23 @@ def main(argv: list[str] | None = None) -> int:
                 raise ApcsError(f'--set {item!r}: no node {node!r} in {system.path} '
                                 f'(nodes: {sorted(names)})')
             extra.setdefault(node, {})[param] = value
+        engine = args.engine or ('composed' if args.compose else 'processes')
+        if args.compose and engine != 'composed':
+            raise ApcsError(f'--compose and --engine {engine}: choose one transport')
+        extra = derive_input_periods(system, extra)
+        if engine == 'inprocess':
+            if args.only:
+                raise ApcsError('--only and --engine inprocess: the in-process engine runs '
+                                'every node of the system; use processes or --compose')
+            return run_engine(system, args.duration, args.realtime, extra,
+                              Path(args.record).resolve() if args.record else None,
+                              args.storage)
         if args.record:
             system = with_recorder(system, Path(args.record).resolve(), args.storage, extra)
         if args.only:
             system = only(system, [name for name in args.only.split(',') if name])
-        return run_system(system, args.duration, args.compose, args.domain_id, args.realtime,
-                          extra)
+        return run_system(system, args.duration, engine == 'composed', args.domain_id,
+                          args.realtime, extra)
     except ApcsError as exc:
         print(f'apcs-launch: error: {exc}', file=sys.stderr)
         return EXIT_CONFIGURATION

@@ -27,10 +27,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from apcs_common import wire
+from apcs_common.core import CLOCK_TYPE as CLOCK, Diagnostic, TickCore
 from apcs_common.errors import ConfigurationError
 from apcs_common.lockstep import NS_PER_S
 
 TOPICS = {'disturbance/torque': (3, ('N m',)), 'adcs/command': (2, ('rad', 'deg'))}
+FRAMES = {'disturbance/torque': 'body', 'adcs/command': 'beam'}   # published in this order
+VECTOR3 = 'geometry_msgs/msg/Vector3Stamped'
 KINDS = ('step', 'pulse', 'chirp')
 
 
@@ -149,3 +153,44 @@ def _number(value, fail, where, positive=False, minimum=None) -> float:
     if minimum is not None and value < minimum:
         raise fail(where, f'got {value!r}, expected >= {minimum:g}')
     return float(value)
+
+
+class ScenarioCore(TickCore):
+    """The scenario node's core: ``disturbance/torque`` and ``adcs/command`` on every tick of
+    its period, ticking on ``/clock`` (docs/LOCKSTEP.md section 3, with /clock as its only
+    input) or on a truth topic (``tick_topic``); each is the scenario's value at the tick."""
+
+    NAME = 'scenario'
+
+    def __init__(self, params, name: str | None = None, namespace: str = '/'):
+        super().__init__(name, namespace)
+        path = params.get('scenario_file', '', 'scenario file (YAML)', '')
+        if not isinstance(path, str) or not path:
+            raise ConfigurationError(f'parameter scenario_file = {path!r}; expected a path')
+        self.scenario = load_scenario(path)
+        tick_topic = params.get('tick_topic', '/clock', "topic it ticks on: '/clock' or a "
+                                'truth topic (Vector3Stamped)', '')
+        if not isinstance(tick_topic, str) or not tick_topic:
+            raise ConfigurationError(f'parameter tick_topic = {tick_topic!r}; expected a topic')
+        kind = CLOCK if tick_topic == '/clock' else VECTOR3
+        self.tick_on(self.scenario.period, {tick_topic: (kind, _nothing, None)})
+        self._tick_topic = tick_topic
+        self.outputs = {topic: VECTOR3 for topic in FRAMES}
+        self.output_periods = {topic: self.period_ns for topic in FRAMES}
+
+    def start(self, now: float) -> list:
+        s = self.scenario
+        return [Diagnostic(0, 'OK', 'started', f'scenario {s.name}: {len(s.events)} events, '
+                           f'period {s.period:g} s', log=False)]
+
+    def compute(self, t_ns: int, values: dict) -> list:
+        out = []
+        for topic, frame in FRAMES.items():
+            value = self.scenario.value(topic, t_ns)
+            out.append((topic, wire.vector3_stamped(t_ns, frame, [float(v) for v in
+                                                                  (*value, 0.0)[:3]])))
+        return out
+
+
+def _nothing(view) -> None:
+    return None

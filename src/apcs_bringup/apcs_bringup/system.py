@@ -10,6 +10,7 @@
         executable: apcs-dynamics                  # console script (or a path)
         args: []                                   # arguments before --ros-args
         component: apcs_dynamics.ros.node:DynamicsNode   # class, for composition
+        core: apcs_dynamics.core:DynamicsCore      # pure core, for --engine inprocess
         params_file: ../params/dynamics.yaml       # relative to this file
         parameters: {plant_file: ../plants/ets6.yaml, end_time: 60.0}
     on_node_exit: stop         # or continue: a node that dies is reported, the run goes on
@@ -39,6 +40,7 @@ class NodeSpec:
     params_files: tuple[Path, ...]
     parameters: dict[str, Any] = field(default_factory=dict)
     args: tuple[str, ...] = ()        # command-line arguments before --ros-args
+    core: str = ''                    # 'module:Class' of the node's pure core (no rclpy)
 
     def ros_args(self, namespace: str, extra: dict[str, Any] | None = None) -> list[str]:
         """The ``--ros-args`` of this node, as a process or a component."""
@@ -94,7 +96,7 @@ def load_system(path: str | Path) -> System:
         where = f'{path}: nodes[{i}]'
         if not isinstance(raw, dict) or not raw.get('name') or not raw.get('executable'):
             raise ConfigurationError(f'{where}: expected a mapping with name and executable')
-        extra = sorted(set(raw) - {'name', 'executable', 'component', 'params_file',
+        extra = sorted(set(raw) - {'name', 'executable', 'component', 'core', 'params_file',
                                    'parameters', 'args'})
         if extra:
             raise ConfigurationError(f'{where}: unexpected key(s) {extra}')
@@ -107,7 +109,8 @@ def load_system(path: str | Path) -> System:
                 parameters[key] = str(_resolve(base, value, f'{where}.parameters.{key}'))
         nodes.append(NodeSpec(raw['name'], raw['executable'], raw.get('component', ''),
                               params_files, parameters,
-                              tuple(str(a) for a in raw.get('args') or ())))
+                              tuple(str(a) for a in raw.get('args') or ()),
+                              str(raw.get('core') or '')))
     names = [n.name for n in nodes]
     if len(set(names)) != len(names) or not nodes:
         raise ConfigurationError(f'{path}: nodes: expected at least one node, names unique '

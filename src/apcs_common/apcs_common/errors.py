@@ -1,4 +1,4 @@
-"""Errors shared by the apcs nodes."""
+"""Errors shared by every apcs package."""
 
 
 class ApcsError(Exception):
@@ -7,6 +7,12 @@ class ApcsError(Exception):
 
 class ConfigurationError(ApcsError, ValueError):
     """A node or system configuration is malformed."""
+
+
+class ParameterError(ConfigurationError):
+    """A parameter (of a node, a plant, a sensor, a controller) is malformed or out of range:
+    the one class for bad configuration values, used by every package (each error names the
+    parameter, its value and what was expected)."""
 
 
 class LockstepError(ApcsError, RuntimeError):

@@ -5,11 +5,7 @@ subclasses the matching built-in so that callers who do not know apcs can still 
 """
 
 
-from apcs_common.errors import ApcsError  # one base class for every apcs package
-
-
-class ParameterError(ApcsError, ValueError):
-    """A parameter file or parameter set is malformed or physically inconsistent."""
+from apcs_common.errors import ApcsError, ParameterError  # one class for bad configuration
 
 
 class ModalDataError(ParameterError):
@@ -18,3 +14,5 @@ class ModalDataError(ParameterError):
 
 class ModelError(ApcsError, ValueError):
     """A model was used in a way it does not support (unknown channel, wrong state size)."""
+
+__all__ = ["ApcsError", "ModalDataError", "ModelError", "ParameterError"]

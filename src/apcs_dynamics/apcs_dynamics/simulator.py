@@ -1,8 +1,16 @@
 """Step-by-step simulation of a plant with held inputs and integer-nanosecond time.
 
-This is what the dynamics node drives (it adds only the messages and the waiting):
-inputs are set by name and validated, the state advances by whole steps, and the truth of the
-current state is read as plain arrays.
+This is what the dynamics core drives (``core.py``; it adds only the messages and the lock-step
+rule): inputs are set by name and validated, the state advances by whole steps with the inputs
+held, and the truth of the current state is read as plain arrays (``truth``) or floats
+(``truth_values``).
+
+Integrators, by name (:data:`INTEGRATORS`):
+
+- ``zoh``: the linear model, exact zero-order hold. ``advance(n)`` is one exact step over the
+  held interval n dt (Phi(n dt), Gamma(n dt), cached per n): the same state as n steps of dt up
+  to round-off, for a tenth of the cost at the ETS-VI rates (inputs held over 10 ms, 1 ms grid).
+- ``rk4``: the nonlinear model, n classical Runge-Kutta steps of dt.
 """
 
 from __future__ import annotations
@@ -16,8 +24,6 @@ from .errors import ModelError
 from .nonlinear import quaternion_to_rotation_vector
 from .plant import Plant
 
-INTEGRATORS = ('zoh', 'rk4')
-
 
 class Truth(NamedTuple):
     """The true state of the plant at one time, in SI units and radians."""
@@ -30,14 +36,84 @@ class Truth(NamedTuple):
     modes: np.ndarray        # (n_modes,) modal coordinates [kg^0.5 m]
 
 
-def rotation_vector_to_quaternion(theta: np.ndarray) -> np.ndarray:
-    x, y, z = (float(v) for v in theta)      # three components: plain floats beat arrays
+def rotation_vector_to_quaternion(theta) -> list[float]:
+    """Quaternion x, y, z, w of a rotation vector (three floats: plain floats beat arrays)."""
+    x, y, z = (float(v) for v in theta)
     angle = math.sqrt(x * x + y * y + z * z)
     if angle < 1e-12:
-        return np.array([0.5 * x, 0.5 * y, 0.5 * z, 1.0])
+        return [0.5 * x, 0.5 * y, 0.5 * z, 1.0]
     half = math.sin(angle / 2)
-    return np.array([half * (x / angle), half * (y / angle), half * (z / angle),
-                     math.cos(angle / 2)])
+    return [half * (x / angle), half * (y / angle), half * (z / angle), math.cos(angle / 2)]
+
+
+class ZohIntegration:
+    """The linear model, exact ZOH over each held interval."""
+
+    def __init__(self, plant: Plant, step_ns: int):
+        self._model = plant.zoh()
+        self._system = plant.linear
+        self._step_ns = step_ns
+        self._steps: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        asm = plant.assembly
+        outputs = self._system.outputs
+        names = ['theta', 'omega', 'beam'] + (['theta_AS', 'theta_AS_rate']
+                                              if asm.drive_axes else [])
+        rows = [self._system.C[outputs.slice(name)] for name in names]
+        rows += [self._system.C[outputs.slice(f'xi.{name}')] for name in asm.modal_blocks]
+        self._C = np.vstack(rows)
+        n_drive = len(asm.drive_axes)
+        self._cut = (3, 6, 8, 8 + n_drive, 8 + 2 * n_drive)
+
+    def initial_state(self) -> np.ndarray:
+        return self._model.initial_state()
+
+    def advance(self, x: np.ndarray, u: np.ndarray, steps: int) -> np.ndarray:
+        pair = self._steps.get(steps)
+        if pair is None:
+            if len(self._steps) >= 16:
+                self._steps.pop(next(iter(self._steps)))
+            pair = self._steps[steps] = self._system.discretize(steps * self._step_ns * 1e-9)
+        phi, gamma = pair
+        return phi @ x + gamma @ u
+
+    def truth_values(self, x: np.ndarray) -> tuple[list, ...]:
+        y = (self._C @ x).tolist()
+        a, b, c, d, e = self._cut
+        return rotation_vector_to_quaternion(y[:a]), y[a:b], y[c:d], y[d:e], y[b:c], y[e:]
+
+
+class Rk4Integration:
+    """The nonlinear model, classical RK4 steps of dt."""
+
+    def __init__(self, plant: Plant, step_ns: int):
+        self._model = plant.nonlinear()
+        self._dt = step_ns * 1e-9
+        asm = plant.assembly
+        # where the truth sits in the nonlinear state (q_flex omits the 3 attitude angles)
+        self._drive = slice(asm.drive_q.start - 3, asm.drive_q.stop - 3)
+        self._drive_rate = [asm.velocity_index(i)
+                            for i in range(asm.drive_q.start, asm.drive_q.stop)]
+        self._mode_slices = [slice(s.start - 3, s.stop - 3) for s in asm.modal_blocks.values()]
+
+    def initial_state(self) -> np.ndarray:
+        return self._model.initial_state()
+
+    def advance(self, x: np.ndarray, u: np.ndarray, steps: int) -> np.ndarray:
+        step, dt = self._model.step, self._dt
+        for _ in range(steps):
+            x = step(x, u, dt)
+        return x
+
+    def truth_values(self, x: np.ndarray) -> tuple[list, ...]:
+        model = self._model
+        nu = x[model.nu]
+        q_flex = x[model.flex]
+        modes = [value for s in self._mode_slices for value in q_flex[s].tolist()]
+        return (model.attitude(x).tolist(), nu[0:3].tolist(), q_flex[self._drive].tolist(),
+                nu[self._drive_rate].tolist(), model.beam(x).tolist(), modes)
+
+
+INTEGRATORS = {'zoh': ZohIntegration, 'rk4': Rk4Integration}
 
 
 class Simulator:
@@ -46,12 +122,14 @@ class Simulator:
     Args:
         plant: the plant.
         step_ns: integration step [ns].
-        integrator: 'zoh' (linear model, exact) or 'rk4' (nonlinear model).
+        integrator: a name of :data:`INTEGRATORS`: 'zoh' (linear model, exact) or 'rk4'
+            (nonlinear model).
     """
 
     def __init__(self, plant: Plant, step_ns: int, integrator: str = 'zoh'):
         if integrator not in INTEGRATORS:
-            raise ModelError(f'integrator {integrator!r} unknown; expected one of {INTEGRATORS}')
+            raise ModelError(f'integrator {integrator!r} unknown; expected one of '
+                             f'{list(INTEGRATORS)}')
         if step_ns <= 0:
             raise ModelError(f'step {step_ns} ns is not positive')
         self.plant = plant
@@ -65,25 +143,8 @@ class Simulator:
                                 for i in range(block.stop - block.start))
         self.u = np.zeros(asm.nu)
         self.t_ns = 0
-        if integrator == 'zoh':
-            self._model = plant.zoh()
-            system = plant.linear
-            self._C = {name: system.C[system.outputs.slice(name)]
-                       for name in ('theta', 'omega', 'beam')}
-            if self.drive_axes:
-                self._C['theta_AS'] = system.C[system.outputs.slice('theta_AS')]
-                self._C['theta_AS_rate'] = system.C[system.outputs.slice('theta_AS_rate')]
-            self._C['modes'] = np.vstack(
-                [system.C[system.outputs.slice(f'xi.{name}')] for name in asm.modal_blocks]
-                or [np.zeros((0, system.A.shape[0]))])
-        else:
-            self._model = plant.nonlinear()
-            # where the truth sits in the nonlinear state (q_flex omits the 3 attitude angles)
-            self._drive = slice(asm.drive_q.start - 3, asm.drive_q.stop - 3)
-            self._drive_rate = [asm.velocity_index(i)
-                                for i in range(asm.drive_q.start, asm.drive_q.stop)]
-            self._mode_slices = [slice(s.start - 3, s.stop - 3) for s in asm.modal_blocks.values()]
-        self.x = self._model.initial_state()
+        self._integration = INTEGRATORS[integrator](plant, step_ns)
+        self.x = self._integration.initial_state()
 
     def input_size(self, name: str) -> int:
         if name not in self.inputs:
@@ -109,29 +170,21 @@ class Simulator:
 
     def advance(self, steps: int) -> None:
         """Integrate ``steps`` steps with the inputs held."""
-        step, x, u, dt = self._model.step, self.x, self.u, self.dt
-        for _ in range(steps):
-            x = step(x, u, dt)
+        if steps <= 0:
+            return
+        x = self._integration.advance(self.x, self.u, steps)
         if not np.isfinite(x).all():
             raise ModelError(f'the state became non-finite at t = {self.t_ns * 1e-9:.6f} s')
         self.x = x
         self.t_ns += steps * self.step_ns
 
+    def truth_values(self) -> tuple[list, ...]:
+        """The truth as lists of floats: attitude (x, y, z, w), rate, APM angles, APM rates,
+        beam (x, y), modal coordinates (the fields of :class:`Truth`, in order)."""
+        return self._integration.truth_values(self.x)
+
     def truth(self) -> Truth:
-        x = self.x
-        if self.integrator == 'zoh':
-            C = self._C
-            theta = C['theta'] @ x
-            apm = (C['theta_AS'] @ x, C['theta_AS_rate'] @ x) if self.drive_axes else \
-                (np.zeros(0), np.zeros(0))
-            return Truth(rotation_vector_to_quaternion(theta), C['omega'] @ x, apm[0], apm[1],
-                         C['beam'] @ x, C['modes'] @ x)
-        model = self._model
-        nu = x[model.nu]
-        q_flex = x[model.flex]
-        modes = np.concatenate([q_flex[s] for s in self._mode_slices] or [np.zeros(0)])
-        return Truth(model.attitude(x), nu[0:3].copy(), q_flex[self._drive].copy(),
-                     nu[self._drive_rate].copy(), model.beam(x), modes)
+        return Truth(*(np.array(values, dtype=float) for values in self.truth_values()))
 
     def attitude_error(self) -> np.ndarray:
         """Rotation vector of the attitude [rad] (helper for reports)."""

@@ -6,16 +6,14 @@ bad configuration at start-up and exits with status 2, and each also subclasses 
 built-in so that callers who do not know apcs can still catch it.
 """
 
-from apcs_common.errors import ApcsError, ConfigurationError
+from apcs_common.errors import ApcsError, ParameterError  # the one ParameterError class
 
 
 class SensorError(ApcsError):
     """Base class of the errors of this package."""
 
 
-class ParameterError(SensorError, ConfigurationError):
-    """A sensor configuration is malformed (names the parameter, its value, the expectation)."""
-
-
 class MeasurementError(SensorError, ValueError):
     """A model was used against its contract (truth of the wrong size, a tick twice, no truth)."""
+
+__all__ = ["ApcsError", "MeasurementError", "ParameterError", "SensorError"]

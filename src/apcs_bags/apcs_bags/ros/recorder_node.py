@@ -27,7 +27,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 
 from apcs_common.errors import ConfigurationError
-from apcs_common.ros import wire
+from apcs_common import wire
 from apcs_common.ros import local_bus
 from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS

@@ -31,7 +31,7 @@ register with the bus:
   ``create_reader``, the recorder) of a published message gets it serialised in the
   publishing process (``rclpy.serialization.serialize_message``, the rmw's own CDR, with its
   padding zeroed and its length cut as a DDS publish has them: ``cdr.py``), the bytes DDS
-  would have carried; a typed subscriber of published bytes gets ``wire.message``'s
+  would have carried; a typed subscriber of published bytes gets ``typed_message``'s
   (``deserialize_message``'s) message. rclpy's own subscriptions go through the node, so a
   TimeSource's ``/clock`` subscription is on the bus like any other. A bus subscription whose QoS does not
   match the publisher's is not matched over DDS but still counted: an outside reader of that
@@ -58,9 +58,9 @@ from collections import Counter, defaultdict, deque
 from collections.abc import Callable
 
 from rclpy.node import Node
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 
-from . import wire
+from .. import wire
 from .cdr import canonical
 
 DDS_MODES = ('always', 'matched')
@@ -167,8 +167,18 @@ def current() -> LocalBus | None:
 def _form(msg_type, msg, raw: bool):
     """``msg`` (a message or its CDR) in the form a raw or a typed subscriber takes."""
     if isinstance(msg, bytes):
-        return msg if raw else wire.message(msg_type, msg)
+        return msg if raw else typed_message(msg_type, msg)
     return canonical(msg, serialize_message(msg)) if raw else msg
+
+
+def typed_message(msg_type, data: bytes):
+    """``data`` (CDR) as an rclpy message of ``msg_type``: ``deserialize_message``, with a fast
+    path for rosgraph_msgs/Clock (every node's TimeSource takes /clock typed)."""
+    if msg_type.__name__ == 'Clock' and wire.type_name(msg_type) == 'rosgraph_msgs/msg/Clock':
+        from builtin_interfaces.msg import Time as TimeMsg
+        stamp = wire.decoder(msg_type)(data).clock
+        return msg_type(clock=TimeMsg(sec=stamp.sec, nanosec=stamp.nanosec))
+    return deserialize_message(data, msg_type)
 
 
 def _takes_message_info(callback: Callable) -> bool:

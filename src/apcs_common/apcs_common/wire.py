@@ -30,6 +30,8 @@ import struct
 from collections import namedtuple
 from collections.abc import Sequence
 
+import numpy as np
+
 NS_PER_S = 1_000_000_000
 ENCAPSULATION = b'\x00\x01\x00\x00'      # CDR little endian, options 0 (what rmw_fastrtps sends)
 HEADER_SIZE = 4
@@ -162,6 +164,25 @@ def float64_multi_array(dims: Sequence[tuple[str, int, int]], data: Sequence[flo
         if key is not None and len(_layouts) < 64:
             _layouts[key] = out
     return _doubles(out, data)
+
+
+DIAGNOSTIC_LEVELS = {'OK': 0, 'WARN': 1, 'ERROR': 2, 'STALE': 3}
+
+
+def diagnostic_array(t_ns: int, statuses: Sequence[tuple[str, str, str, str, Sequence[tuple[str, str]]]]
+                     ) -> bytes:
+    """diagnostic_msgs/DiagnosticArray stamped t, frame ''; ``statuses`` (level 'OK', 'WARN',
+    'ERROR' or 'STALE', name, message, hardware_id, [(key, value)])."""
+    data = _pad(_header(t_ns, ''), 4) + _U32.pack(len(statuses))
+    for level, name, text, hardware_id, values in statuses:
+        data = data + bytes((DIAGNOSTIC_LEVELS[level],))
+        for field in (name, text, hardware_id):
+            data = _pad(data, 4) + _string(field)
+        data = _pad(data, 4) + _U32.pack(len(values))
+        for key, value in values:
+            data = _pad(data, 4) + _string(key)
+            data = _pad(data, 4) + _string(value)
+    return data
 
 
 # -- decoding ----------------------------------------------------------------------------------
@@ -367,14 +388,17 @@ _FAST = {
 
 
 def type_name(msg_type) -> str:
-    """'package/msg/Name' of an rclpy message class."""
+    """'package/msg/Name' of an rclpy message class (a name given as such is returned)."""
+    if isinstance(msg_type, str):
+        return msg_type
     package = msg_type.__module__.split('.')[0]
     return f'{package}/msg/{msg_type.__name__}'
 
 
 @functools.cache
 def decoder(msg_type):
-    """The decoder of an rclpy message class: ``data -> view``; KeyError if there is none."""
+    """The decoder of a message type, an rclpy message class or its name
+    ('geometry_msgs/msg/Vector3Stamped'): ``data -> view``; KeyError if there is none."""
     name = type_name(msg_type)
     read = DECODERS[name]
     fast = _FAST.get(name, lambda data: read(_Reader(data)))
@@ -387,17 +411,41 @@ def decoder(msg_type):
     return decode_view
 
 
-def message(msg_type, data: bytes):
-    """``data`` (CDR) as an rclpy message of ``msg_type``: ``deserialize_message``, with a fast
-    path for rosgraph_msgs/Clock (every node's TimeSource takes /clock typed)."""
-    if msg_type.__name__ == 'Clock' and type_name(msg_type) == 'rosgraph_msgs/msg/Clock':
-        from builtin_interfaces.msg import Time as TimeMsg
-        stamp = decoder(msg_type)(data).clock
-        return msg_type(clock=TimeMsg(sec=stamp.sec, nanosec=stamp.nanosec))
-    from rclpy.serialization import deserialize_message
-    return deserialize_message(data, msg_type)
+# -- reading views (and rclpy messages, which have the same field names) ----------------------
+def time_ns(stamp) -> int:
+    """Integer nanoseconds of a builtin_interfaces/Time (a view or a message)."""
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+def stamp_ns(header) -> int:
+    """Integer nanoseconds of a header's stamp."""
+    return header.stamp.sec * NS_PER_S + header.stamp.nanosec
+
+
+def vector3_array(msg) -> np.ndarray:
+    """x, y, z of a Vector3Stamped as an array."""
+    v = msg.vector
+    return np.array([v.x, v.y, v.z])
+
+
+def joint_values(msg, field: str, names: Sequence[str]) -> np.ndarray:
+    """Values of a JointState's ``field`` ('position', 'velocity', 'effort') ordered as
+    ``names``.
+
+    Raises:
+        ValueError: naming the joints that are missing or the field's length mismatch.
+    """
+    values = list(getattr(msg, field))
+    if len(values) != len(msg.name):
+        raise ValueError(f'{field} has {len(values)} values for {len(msg.name)} joint names')
+    by_name = dict(zip(msg.name, values))
+    missing = [name for name in names if name not in by_name]
+    if missing:
+        raise ValueError(f'joints {missing} missing (got {list(msg.name)})')
+    return np.array([by_name[name] for name in names], dtype=float)
 
 
 def decode(msg_type, data: bytes):
-    """``data`` (CDR) as a read-only view of ``msg_type`` (an rclpy message class)."""
+    """``data`` (CDR) as a read-only view of ``msg_type`` (an rclpy message class or its
+    name)."""
     return decoder(msg_type)(data)

@@ -1,4 +1,5 @@
-"""Messages <-> arrays for each sensor kind (topics and types: shared docs INTERFACES.md)."""
+"""Messages (CDR bytes, ``apcs_common.wire`` views) <-> arrays for each sensor kind (topics and
+types: docs/INTERFACES.md)."""
 
 from __future__ import annotations
 
@@ -7,15 +8,13 @@ from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
-from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
-from sensor_msgs.msg import Imu, JointState
 
-from apcs_common.ros import wire
-from apcs_common.ros.convert import joint_values, vector3_array
+from apcs_common import wire
+from apcs_common.wire import joint_values, vector3_array
 
-from ..attitude import euler_321
-from ..model import Measurement
-from ..params import SensorParams
+from .attitude import euler_321
+from .model import Measurement
+from .params import SensorParams
 
 APM_JOINTS = ('apm_az', 'apm_el')
 
@@ -24,16 +23,16 @@ class Codec(NamedTuple):
     """How one sensor kind talks: truth topic and type in, measurement topic and type out."""
 
     truth_topic: str
-    truth_type: type
+    truth_type: str                 # message type name
     output_topic: str
-    output_type: type
+    output_type: str
     truth: Callable[[Any], np.ndarray]
     """truth message -> truth vector of the model (raises ValueError on a malformed one)"""
     output: Callable[[Measurement, SensorParams], bytes]
-    """measurement -> the CDR of its message, stamped with its tick (apcs_common.ros.wire)"""
+    """measurement -> the CDR of its message, stamped with its tick (apcs_common.wire)"""
 
 
-def earth_truth(msg: QuaternionStamped) -> np.ndarray:
+def earth_truth(msg) -> np.ndarray:
     """[roll, pitch, yaw] [rad]: 3-2-1 Euler angles of the body relative to the reference."""
     q = msg.quaternion
     return euler_321((q.x, q.y, q.z, q.w))
@@ -61,7 +60,7 @@ def gyro_output(m: Measurement, params: SensorParams) -> bytes:
                     covariance, ZERO3, ABSENT)
 
 
-def rf_truth(msg: Vector3Stamped) -> np.ndarray:
+def rf_truth(msg) -> np.ndarray:
     """Beam pointing error [x, y] [rad] (z is 0 by contract and not used)."""
     return vector3_array(msg)[:2]
 
@@ -71,7 +70,7 @@ def rf_output(m: Measurement, params: SensorParams) -> bytes:
     return wire.vector3_stamped(m.t_ns, 'beam', (x, y, 0.0))
 
 
-def apm_truth(msg: JointState) -> np.ndarray:
+def apm_truth(msg) -> np.ndarray:
     """[apm_az, apm_el] drive angles [rad], matched by joint name."""
     return joint_values(msg, 'position', APM_JOINTS)
 
@@ -83,7 +82,7 @@ def apm_output(m: Measurement, params: SensorParams) -> bytes:
 MIRROR_JOINTS = ('mirror',)   # apparatus 2's one drive axis (plants/apparatus2.yaml)
 
 
-def mirror_truth(msg: JointState) -> np.ndarray:
+def mirror_truth(msg) -> np.ndarray:
     """[mirror] drive angle [rad] of apparatus 2, matched by joint name."""
     return joint_values(msg, 'position', MIRROR_JOINTS)
 
@@ -92,14 +91,19 @@ def mirror_output(m: Measurement, params: SensorParams) -> bytes:
     return wire.joint_state(m.t_ns, MIRROR_JOINTS, position=m.value.tolist(), frame_id='apm')
 
 
+QUATERNION = 'geometry_msgs/msg/QuaternionStamped'
+VECTOR3 = 'geometry_msgs/msg/Vector3Stamped'
+IMU = 'sensor_msgs/msg/Imu'
+JOINT_STATE = 'sensor_msgs/msg/JointState'
+
 CODECS: dict[str, Codec] = {
-    'earth': Codec('truth/attitude', QuaternionStamped, 'sensors/attitude', Vector3Stamped,
+    'earth': Codec('truth/attitude', QUATERNION, 'sensors/attitude', VECTOR3,
                    earth_truth, earth_output),
-    'gyro': Codec('truth/rate', Vector3Stamped, 'sensors/gyro', Imu, vector3_array,
+    'gyro': Codec('truth/rate', VECTOR3, 'sensors/gyro', IMU, vector3_array,
                   gyro_output),
-    'rf': Codec('truth/beam', Vector3Stamped, 'sensors/rf', Vector3Stamped, rf_truth,
+    'rf': Codec('truth/beam', VECTOR3, 'sensors/rf', VECTOR3, rf_truth,
                 rf_output),
-    'apm': Codec('truth/apm', JointState, 'sensors/apm', JointState, apm_truth, apm_output),
-    'mirror': Codec('truth/apm', JointState, 'sensors/apm', JointState, mirror_truth,
+    'apm': Codec('truth/apm', JOINT_STATE, 'sensors/apm', JOINT_STATE, apm_truth, apm_output),
+    'mirror': Codec('truth/apm', JOINT_STATE, 'sensors/apm', JOINT_STATE, mirror_truth,
                     mirror_output),
 }

@@ -1,0 +1,144 @@
+"""A node's computation without ROS: the gate API every apcs node core steps through.
+
+A *core* is a plain object that takes messages as CDR bytes (the bytes a DDS publish
+carries) and the current wall time, and returns what to do: a list of *items*, each
+
+- ``(topic, data)``: publish these CDR bytes on this topic (relative to the node's namespace
+  unless it starts with ``/``);
+- a :class:`Diagnostic`: publish it on ``/diagnostics`` (a transport encodes it with
+  ``wire.diagnostic_array``, one status per item) and log it at its level;
+- a :class:`Log`: a line in the node's log only.
+
+A transport delivers every message of a core's ``inputs`` to ``receive``, publishes what comes
+back, calls ``poll`` every ``poll_period`` wall seconds (when it is not None) and stops when
+``exit_code`` is set. Three transports do so: one rclpy process per node and composed on the
+in-process bus (``apcs_common.ros.core_node``: a thin ``BusNode`` adapter), and the in-process
+engine without middleware (``apcs_bringup.engine``). Because the lock-step rule orders the
+computation by stamps and every core sees the same bytes, the three give the same run, byte
+for byte (docs/LOCKSTEP.md).
+
+:class:`TickCore` is the computing node's side of the rule (docs/LOCKSTEP.md section 3): its
+inputs are collected by a :class:`~apcs_common.lockstep.TickGate` and each complete tick is
+handed to ``compute``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from . import wire
+from .lockstep import Diagnostic, Log, TickGate, format_time, period_ns  # noqa: F401 (items)
+
+CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
+DIAGNOSTICS = '/diagnostics'
+
+
+def diagnostic_bytes(node_name: str, diagnostic: Diagnostic) -> bytes:
+    """The CDR of the DiagnosticArray of one status, as every transport publishes it."""
+    values = [(str(k), str(v)) for k, v in (diagnostic.values or {}).items()]
+    return wire.diagnostic_array(diagnostic.t_ns, [(
+        diagnostic.level, f'{node_name}: {diagnostic.name}', diagnostic.message, node_name,
+        values)])
+
+
+def stamp_of(type_name: str) -> Callable[[Any], int]:
+    """The function that reads a view's stamp [ns]: ``clock`` for rosgraph_msgs/Clock, the
+    header's for the others."""
+    if type_name == CLOCK_TYPE:
+        return lambda view: wire.time_ns(view.clock)
+    return lambda view: wire.stamp_ns(view.header)
+
+
+class Core:
+    """Base of the node cores. Subclasses set ``inputs`` and ``outputs`` (topic -> message
+    type name) and ``output_periods`` (topic -> period [ns]: what the launcher derives the
+    dynamics' input periods from), and implement ``receive``.
+
+    Every core is built as ``CoreClass(params, name=..., namespace=...)``: ``params`` a
+    parameter source (``apcs_common.params``) that it declares its parameters through.
+
+    Args:
+        name: the node's name (diagnostics are '<name>: ...').
+        namespace: the node's namespace.
+    """
+
+    NAME = 'node'
+    poll_period: float | None = None        # wall seconds between polls; None: never polled
+
+    def __init__(self, name: str | None = None, namespace: str = '/'):
+        self.name = name or self.NAME
+        self.namespace = namespace
+        self.inputs: dict[str, str] = {}
+        self.outputs: dict[str, str] = {}
+        self.output_periods: dict[str, int] = {}
+        self.exit_code: int | None = None
+
+    def start(self, now: float) -> list:
+        """What the node publishes when it starts (before any message)."""
+        return []
+
+    def receive(self, topic: str, data: bytes, now: float) -> list:
+        raise NotImplementedError
+
+    def poll(self, now: float) -> list:
+        """Called every ``poll_period`` wall seconds."""
+        return []
+
+    def deadline(self) -> float | None:
+        """The next wall time at which ``poll`` has something to do (None: nothing), so that
+        a transport with nothing left to deliver can move a virtual wall clock there."""
+        return None
+
+
+class TickCore(Core):
+    """A node with a period and input topics: each tick t = n T, once every input has its
+    message stamped t, is handed to ``compute(t, values)`` (values by topic, each converted
+    by its input's converter). A payload that does not decode is dropped and reported; a
+    converter that raises ValueError gives the input's ``missing`` value for that message
+    (a measurement taken as missing) and an ERROR naming the topic and the stamp.
+
+    Subclasses call :meth:`tick_on` once with the period and the inputs, then implement
+    ``compute``. Input errors are reported under the status name ``STATUS_NAME`` (None: the
+    input's topic).
+    """
+
+    STATUS_NAME: str | None = None
+
+    def tick_on(self, period: float, inputs: Mapping[str, tuple[str, Callable[[Any], Any],
+                                                                   Any]]) -> None:
+        """``inputs``: topic -> (message type name, converter view -> value, value when the
+        converter refuses the message)."""
+        self.period_ns = period_ns(period, name='period')
+        self._gate = TickGate(tuple(inputs), self.period_ns)
+        self.inputs = {topic: spec[0] for topic, spec in inputs.items()}
+        self._readers = {topic: (wire.decoder(kind), stamp_of(kind), convert, missing)
+                         for topic, (kind, convert, missing) in inputs.items()}
+        self._reported: dict[str, str] = {}
+
+    @property
+    def next_tick(self) -> int:
+        return self._gate.next_tick
+
+    def receive(self, topic: str, data: bytes, now: float) -> list:
+        decode, stamp, convert, missing = self._readers[topic]
+        try:
+            view = decode(data)
+        except wire.WireError as exc:
+            return [Diagnostic(self._gate.next_tick, 'ERROR', self.STATUS_NAME or topic,
+                               f'{topic}: message dropped: {exc}', {'topic': topic})]
+        t_ns = stamp(view)
+        out = []
+        try:
+            value = convert(view)
+        except ValueError as exc:
+            value = missing
+            out.append(Diagnostic(t_ns, 'ERROR', self.STATUS_NAME or topic,
+                                  f'{topic} at {format_time(t_ns)}: {exc}; taken as missing',
+                                  {'topic': topic, 'stamp_ns': t_ns}))
+        for tick, values in self._gate.add(topic, t_ns, value):
+            out.extend(self.compute(tick, values))
+        return out
+
+    def compute(self, t_ns: int, values: dict[str, Any]) -> list:
+        raise NotImplementedError
