@@ -11,7 +11,6 @@ nodes:
     parameters:
       plant_file: ../plants/apparatus1.yaml
       input_topics: ['disturbance/torque']
-      input_periods: [0.01]
       input_limits: [1.0]
   - name: scenario
     executable: apcs-scenario

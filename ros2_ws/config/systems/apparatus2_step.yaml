@@ -19,7 +19,6 @@ nodes:
       step: 0.001
       integrator: zoh
       input_topics: ['adcs/torque']
-      input_periods: [0.01]
       input_limits: [0.1]
       input_timeout: 10.0
       on_timeout: stop

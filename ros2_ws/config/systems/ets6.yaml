@@ -18,7 +18,6 @@ nodes:
       step: 0.001
       integrator: zoh
       input_topics: ['acs/torque', 'adcs/torque', 'disturbance/torque']
-      input_periods: [0.1, 0.01, 0.01]
       input_limits: [1.0, 1.0, 100.0]
       input_timeout: 10.0
       on_timeout: stop

@@ -1,0 +1,160 @@
+"""One lock-step engine, three transports: the same run, byte for byte, whether the nodes are
+one process each over DDS, composed in one process on the in-process bus, or their pure cores
+in one loop without middleware (``apcs-launch --engine inprocess``).
+
+For the default ETS-VI system and the apparatus-2 step system, 20 s each: every recorded
+lock-step stream (all but /diagnostics, whose texts carry wall times) is compared message for
+message, stamps and CDR bytes, and the final state digests are compared. Over DDS the answers
+to the very last tick may or may not be recorded before the run stops; the in-process engine
+always has them (it delivers everything before it ends), so it must hold exactly one message
+per tick of every stream."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+
+import pytest
+
+from apcs_bags.bag import read_raw
+from launching import REPO, launch, write_system
+
+DURATION = 20.0
+SYSTEMS = {
+    'ets6': REPO / 'ros2_ws/config/systems/ets6.yaml',
+    'apparatus2_step': REPO / 'ros2_ws/config/systems/apparatus2_step.yaml',
+}
+TRANSPORTS = {'processes': (), 'composed': ('--compose',), 'inprocess': ('--engine', 'inprocess')}
+MS = 1_000_000
+
+
+def digest(output: str) -> str:
+    found = re.findall(r'final state sha256 ([0-9a-f]{16})', output)
+    assert len(found) == 1, output[-3000:]
+    return found[0]
+
+
+@pytest.fixture(scope='module', params=sorted(SYSTEMS))
+def runs(request, tmp_path_factory):
+    folder = tmp_path_factory.mktemp(request.param)
+    out = {}
+    for transport, args in TRANSPORTS.items():
+        run = launch(SYSTEMS[request.param], '--duration', str(DURATION), *args,
+                     record=folder / transport, timeout=300)
+        assert run.returncode == 0, (transport, run.output[-5000:])
+        out[transport] = run
+    return request.param, out
+
+
+def streams(bag):
+    return {topic: messages for topic, messages in read_raw(bag).items()
+            if topic != '/diagnostics'}
+
+
+def periods(stream_stamps):
+    return {b - a for a, b in zip(stream_stamps, stream_stamps[1:])}
+
+
+def test_the_three_transports_record_the_same_streams_byte_for_byte(runs):
+    name, by_transport = runs
+    reference = streams(by_transport['inprocess'].bag)
+    end = int(DURATION * 1e9)
+    assert len(reference) >= 8, sorted(reference)
+    from apcs_bags.bag import header_stamp, iter_raw
+    stamps = {}
+    for topic, _, stamp, _ in iter_raw(by_transport['inprocess'].bag):
+        stamps.setdefault(topic, []).append(stamp)
+    for topic, messages in reference.items():
+        # exactly one message per tick, 0 .. end, in the engine's bag
+        period, = periods(stamps[topic])
+        assert stamps[topic] == list(range(0, end + 1, period)), topic
+    for transport in ('processes', 'composed'):
+        other = streams(by_transport[transport].bag)
+        assert sorted(other) == sorted(reference), transport
+        for topic, messages in reference.items():
+            period = stamps[topic][1] - stamps[topic][0]
+            ticks = end // period               # every tick before the last one
+            assert len(other[topic]) >= ticks, (transport, topic, len(other[topic]))
+            assert other[topic][:ticks] == messages[:ticks], (name, transport, topic)
+            assert other[topic] == messages[:len(other[topic])], (name, transport, topic)
+    assert header_stamp(reference[next(t for t in reference if t.endswith('/clock'))][-1]) \
+        == end
+
+
+def test_the_three_transports_end_in_the_same_state(runs):
+    name, by_transport = runs
+    digests = {transport: digest(run.output) for transport, run in by_transport.items()}
+    assert len(set(digests.values())) == 1, (name, digests)
+
+
+def test_the_in_process_engine_loads_neither_rclpy_nor_dds(tmp_path):
+    code = f'''
+import sys
+from apcs_bringup.engine import run_inprocess
+from apcs_bringup.system import load_system
+result = run_inprocess(load_system({str(SYSTEMS["ets6"])!r}), {{"dynamics": {{"end_time": 1.0}}}},
+                       record={str(tmp_path / "bag")!r}, log=None)
+assert result.exit_code == 0, result.status
+loaded = sorted(m for m in sys.modules if m.split(".")[0] in ("rclpy", "rmw", "rpyutils")
+                or m.startswith(("rosidl", "rmw_", "_rclpy")) or m.endswith("_msgs"))
+print("loaded:", loaded)
+'''
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert 'loaded: []' in result.stdout, result.stdout
+    assert (tmp_path / 'bag' / 'metadata.yaml').exists()
+
+
+def user_node(tmp_path):
+    script = tmp_path / 'my_controller.py'
+    script.write_text('import rclpy\n')
+    return {'name': 'acs', 'executable': sys.executable, 'args': [str(script)]}
+
+
+def test_a_node_without_a_pure_core_is_refused_naming_it_and_what_runs_it(tmp_path):
+    system = write_system(tmp_path / 'mine.yaml', [
+        {'name': 'dynamics', 'executable': 'apcs-dynamics', 'parameters': {
+            'plant_file': str(REPO / 'ros2_ws/config/plants/apparatus1.yaml'),
+            'input_topics': ['acs/torque'], 'input_periods': [0.1], 'input_limits': [1.0]}},
+        user_node(tmp_path)])
+    run = launch(system, '--duration', '1', '--engine', 'inprocess', timeout=60)
+    assert run.returncode == 2, run.output
+    assert "node 'acs'" in run.output and 'has no pure core' in run.output
+    assert '--compose or one process per node' in run.output
+    assert 'Traceback' not in run.output
+
+
+def test_a_stated_input_period_that_disagrees_with_its_publisher_is_refused(tmp_path):
+    run = launch(SYSTEMS['ets6'], '--duration', '1', '--engine', 'inprocess',
+                 '--set', 'dynamics.input_periods=[0.05, 0.01, 0.01]', timeout=60)
+    assert run.returncode == 2, run.output
+    assert ("input_periods gives acs/torque a period of 0.05 s, but acs publishes it every "
+            "0.1 s") in run.output
+    run = launch(SYSTEMS['ets6'], '--duration', '1', '--set', 'acs.period=0.2', timeout=60)
+    assert run.returncode == 0, run.output[-3000:]      # derived: the dynamics follows the acs
+
+
+def test_an_unknown_parameter_is_refused_with_the_closest_name(tmp_path):
+    run = launch(SYSTEMS['ets6'], '--duration', '1', '--engine', 'inprocess',
+                 '--set', 'dynamics.stepp=0.001', timeout=60)
+    assert run.returncode == 2, run.output
+    assert "unknown parameter 'stepp'; did you mean 'step'?" in run.output
+
+
+def test_an_input_without_publisher_times_out_at_once_in_the_engine(tmp_path):
+    spec = {'name': 'dynamics', 'executable': 'apcs-dynamics', 'parameters': {
+        'plant_file': str(REPO / 'ros2_ws/config/plants/apparatus1.yaml'),
+        'input_topics': ['disturbance/torque'], 'input_limits': [1.0],
+        'startup_timeout': 60.0, 'on_timeout': 'stop'}}
+    system = write_system(tmp_path / 'alone.yaml', [spec])
+    run = launch(system, '--duration', '1', '--engine', 'inprocess', timeout=30)
+    assert run.returncode == 1, run.output
+    assert ('no message on /apcs/disturbance/torque stamped 0.000000 s within 60 s (wall); '
+            'stop') in run.output
+    spec['parameters']['on_timeout'] = 'hold'
+    system = write_system(tmp_path / 'held.yaml', [spec])
+    run = launch(system, '--duration', '1', '--engine', 'inprocess', timeout=30)
+    assert run.returncode == 0, run.output               # held at zero to the end, as over DDS
+    assert 'lost: holding its last valid value' in run.output
