@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import yaml
 
-from apcs_adcs import design
+from apcs_adcs import design, design_cli
 from apcs_adcs.controller import (AdcsController, initial_state, linear_model,
                                   rolloff_coefficients, state_vector)
 from apcs_adcs.errors import MeasurementError, ParameterError
@@ -339,7 +339,7 @@ def test_the_table3_cases_change_the_loop_at_the_boom_resonance_within_the_margi
 
 
 def test_the_design_command_prints_the_margins_of_both_axes(capsys):
-    assert design.main(['--no-table3', '--no-performance']) == 0
+    assert design_cli.main(['--no-table3', '--no-performance']) == 0
     out = capsys.readouterr().out
     assert out.count('| free body | apm_') == 2 and out.count('| ACS PD | apm_') == 2
 
@@ -347,5 +347,5 @@ def test_the_design_command_prints_the_margins_of_both_axes(capsys):
 def test_the_design_command_reports_a_bad_plant_file_without_a_traceback(tmp_path, capsys):
     bad = tmp_path / 'bad.yaml'
     bad.write_text('apcs_plant: 1\n')
-    assert design.main(['--plant', str(bad), '--no-table3', '--no-performance']) == 2
+    assert design_cli.main(['--plant', str(bad), '--no-table3', '--no-performance']) == 2
     assert 'bad.yaml' in capsys.readouterr().err

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from apcs_dynamics import modal
-from apcs_dynamics.params import load_plant
+from apcs_dynamics.plant import load_plant
 from apcs_structures import frame
 
 REPO = Path(__file__).resolve().parents[1]

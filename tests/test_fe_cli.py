@@ -10,7 +10,8 @@ import pytest
 import yaml
 
 from apcs_dynamics.modal import coupling_coefficients
-from apcs_dynamics.params import load_plant, parse_plant
+from apcs_dynamics.params import parse_plant
+from apcs_dynamics.plant import load_plant
 from apcs_structures import cli
 from apcs_structures.flex42 import read_flex42
 from plants import REPO_PLANTS, spacecraft

@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from apcs_dynamics.errors import ParameterError
-from apcs_dynamics.params import load_plant
+from apcs_dynamics.plant import load_plant
 from plants import DELETE, REPO_PLANTS, modified, q, spacecraft
 
 

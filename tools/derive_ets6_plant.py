@@ -1511,7 +1511,7 @@ def cross_check(d: dict, path: Path) -> str:
     again with P, H about the body origin; they must equal Omega_AT = C P and
     Omega_AR = C H + (R x) C P of the retained modes (Eq. 16, 17), up to each mode's sign.
     """
-    from apcs_dynamics.params import load_plant
+    from apcs_dynamics.plant import load_plant
 
     boom = d['boom']
     mass = modal.lumped_mass_matrix(boom.body.mass, boom.body.inertia)

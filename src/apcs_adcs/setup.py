@@ -30,7 +30,7 @@ setup(
     entry_points={
         'console_scripts': [
             'apcs-adcs = apcs_adcs.ros.node:main',
-            'apcs-adcs-design = apcs_adcs.design:main',
+            'apcs-adcs-design = apcs_adcs.design_cli:main',
             'apcs-mirror-pd = apcs_adcs.ros.mirror_node:main',
         ],
         # the node's pure core for each console script (apcs-launch --engine inprocess)

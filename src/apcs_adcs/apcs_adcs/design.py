@@ -19,23 +19,21 @@ then places the loop's phase crossover on the boom resonance of apm_az, where it
 is the margin at the boom resonance (gain-stabilised mode, paper Fig. 12).
 
 Table 3 (:data:`TABLE3`): the paper's critical boom parameters are applied to the parsed plant
-mapping in memory (:func:`boom_variant`), never to the file. The plots are in ``plots.py``.
+mapping in memory (:func:`boom_variant`), never to the file. The plots are in ``plots.py``, the
+command line in ``design_cli.py``.
 """
 
 from __future__ import annotations
 
-import argparse
 import copy
-import json
 import math
-import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from .errors import ApcsError, DesignError
+from .errors import DesignError
 from .loop import (RESONANCE_HALF_WIDTH, AcsPd, LoopTransfer, Margins, boom_pole,
                    discrete_plant, margins)
 from .params import AXES, BEAM_AXES, AdcsParams, load_params_file
@@ -375,50 +373,7 @@ def markdown(rep: Mapping[str, Any]) -> str:
     return '\n'.join(lines)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog='apcs-adcs-design',
-        description='Margins, Table 3 gain changes and closed-loop figures of the ADCS.')
-    parser.add_argument('--plant', type=Path, default=DEFAULT_PLANT, help='plant file')
-    parser.add_argument('--params', type=Path, default=DEFAULT_PARAMS,
-                        help='ADCS parameter file (ROS 2 params format)')
-    parser.add_argument('--design', action='store_true',
-                        help='use the gains design_params() computes for the plant instead')
-    parser.add_argument('--json', type=Path, help='also write the report as JSON here')
-    parser.add_argument('--plot', type=Path,
-                        help='write loop.png, table3.png and responses.png here')
-    parser.add_argument('--no-table3', action='store_true')
-    parser.add_argument('--no-performance', action='store_true')
-    args = parser.parse_args(argv)
-    from apcs_dynamics.errors import ApcsError as DynamicsError
-    try:
-        if args.design:
-            params = design_params(plant_from_data(load_plant_data(args.plant), args.plant))
-        else:
-            params = load_params_file(args.params)
-        rep = report(args.plant, params, not args.no_table3, not args.no_performance)
-    except (ApcsError, DynamicsError) as exc:
-        print(f'apcs-adcs-design: {exc}', file=sys.stderr)
-        return 2
-    print(markdown(rep))
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(rep, indent=2, default=float), encoding='utf-8')
-    if args.plot:
-        args.plot.mkdir(parents=True, exist_ok=True)
-        data = load_plant_data(args.plant)
-        plant = plant_from_data(data, args.plant)
-        from .plots import plot_loops, plot_responses, plot_table3
-        plot_loops(plant, params, args.plot / 'loop.png')
-        plot_table3(data, params, args.plot / 'table3.png')
-        plot_responses(plant, params, args.plot / 'responses.png')
-    return 0
-
-
 __all__ = ['BoomCase', 'DesignTargets', 'Performance', 'ResonanceGain', 'TABLE3',
-           'boom_decoupled', 'boom_variant', 'design_params', 'main', 'markdown',
+           'boom_decoupled', 'boom_variant', 'design_params', 'markdown',
            'performance', 'report', 'sensitivity_at_modes', 'table3']
 
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -342,7 +342,7 @@ def run_engine(system: System, duration: float | None, realtime: bool,
         counts = ', '.join(f'{t} {n}' for t, n in sorted(result.counts.items()))
         print(f'[apcs-launch] closed {result.bag}: {counts}', flush=True)
     finished = result.exit_code == 0
-    print(f'[apcs-launch] dynamics ' + ('finished' if finished else
+    print('[apcs-launch] dynamics ' + ('finished' if finished else
                                         f'stopped with status {result.exit_code}') +
           f': {result.simulated_s:g} s simulated in {result.wall_s:.3f} s wall '
           f'({result.speed:.1f} x real time)', flush=True)

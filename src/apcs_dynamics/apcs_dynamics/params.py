@@ -1,9 +1,10 @@
 """Plant parameters: the validated content of a plant file (docs/PLANT_FILE.md).
 
-:func:`load_plant` reads a YAML plant file into a frozen :class:`PlantParams`. Every check
-that needs only the file is done here; the check that needs the assembled equations (the
-mass matrix is positive definite) is done by :func:`apcs_dynamics.assembly.assemble`, which
-:func:`load_plant` runs before it returns, so a plant that loads is a plant that integrates.
+:func:`parse_plant` validates a parsed YAML plant file into a frozen :class:`PlantParams`.
+Every check that needs only the file is done here; the check that needs the assembled equations
+(the mass matrix is positive definite) is done by :func:`apcs_dynamics.assembly.assemble`, which
+``apcs_dynamics.plant.load_plant`` runs before it returns, so a plant that loads is a plant
+that integrates. (This module does not import the assembly: the assembly imports it.)
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 
 from .errors import ModalDataError, ParameterError
 from .modal import ModalMomenta, check_modal_data, lumped_mass_matrix, modal_momenta
-from .quantities import Section, load_yaml
+from .quantities import Section
 
 SCHEMA_VERSION = 1
 BODY_DOFS = ('rx', 'ry', 'rz', 'tx', 'ty', 'tz')
@@ -116,22 +117,8 @@ class PlantParams:
     path: Path | None = None
 
 
-def load_plant(path: str | Path) -> PlantParams:
-    """Read and validate a plant file.
-
-    Raises:
-        ParameterError: naming the file, the key, the value and what was expected.
-    """
-    from .assembly import assemble
-
-    path = Path(path)
-    params = parse_plant(load_yaml(path), path)
-    assemble(params)  # rejects a mass matrix that is not positive definite
-    return params
-
-
 def parse_plant(data: dict, path: str | Path = '<memory>') -> PlantParams:
-    """Validate an already-parsed plant mapping (see :func:`load_plant`)."""
+    """Validate an already-parsed plant mapping (``plant.load_plant`` reads a file)."""
     top = Section(data, path)
     version = top.raw('apcs_plant')
     if version != SCHEMA_VERSION:
@@ -311,4 +298,4 @@ def _check_spd(section: Section, key: str, matrix: np.ndarray) -> None:
 
 
 __all__ = ['AppendageParams', 'BodyParams', 'DriveAxis', 'ParameterError', 'PlantParams',
-           'SubreflectorParams', 'load_plant', 'parse_plant']
+           'SubreflectorParams', 'parse_plant']

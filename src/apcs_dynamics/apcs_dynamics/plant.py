@@ -44,3 +44,13 @@ class Plant:
 
     def nonlinear(self) -> NonlinearModel:
         return NonlinearModel(self.assembly)
+
+
+def load_plant(path: str | Path) -> PlantParams:
+    """Read and validate a plant file, assembled once (which rejects a mass matrix that is not
+    positive definite).
+
+    Raises:
+        ParameterError: naming the file, the key, the value and what was expected.
+    """
+    return Plant.from_file(path).params

@@ -127,7 +127,7 @@ def run(out: Path, quick: bool = False, plant_path: Path | None = None) -> list[
               'system',
         ours=('gain margin at the boom resonance, worst case: '
               + fmt(f'{a} {m:.1f} dB' for a, m in margins.items())
-              + f'; test data: ' + fmt(f'{a} {test[a].margin_db:.1f} dB' for a in axes)),
+              + '; test data: ' + fmt(f'{a} {test[a].margin_db:.1f} dB' for a in axes)),
         agrees=all(m >= GAIN_MARGIN_TARGET for m in margins.values())
         and all(test[a].margin_db >= GAIN_MARGIN_TARGET for a in axes),
         tolerance=f'margin at the boom resonance >= {GAIN_MARGIN_TARGET:g} dB (the ADCS '

@@ -122,7 +122,7 @@ def import_flex42(args) -> int:
 
 
 def export_flex42(args) -> int:
-    from apcs_dynamics.params import load_plant
+    from apcs_dynamics.plant import load_plant
 
     from .flex42 import modal_set_to_flex42, write_flex42
     plant = load_plant(args.plant)
