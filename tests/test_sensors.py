@@ -354,3 +354,65 @@ def test_flat_values_refuse_unknown_names_and_negative_times_other_than_minus_on
 def test_each_kinds_defaults_survive_the_round_trip_through_flat_values(name):
     defaults = KINDS[name].defaults
     assert params_from_values(defaults, flat_values(defaults)) == defaults
+
+
+def array_reference(params: SensorParams, samples):
+    """The module docstring's steps 1-7 on NumPy arrays, per tick, one draw of ``size``
+    normals per tick: an independent implementation of the model, for bit-for-bit checks."""
+    rng = np.random.default_rng(params.seed)
+    gain, bias = 1.0 + np.array(params.scale_factor), np.array(params.bias)
+    sigma, high, q = np.array(params.noise), np.array(params.range), np.array(params.quantization)
+    times = [t for t, _ in samples]
+    values = [np.array(v, dtype=float) for _, v in samples]
+    out, last, stuck = [], None, None
+    for t in times:
+        if t % params.period_ns:
+            continue
+        s = t - params.latency_ns
+        i = int(np.searchsorted(times, s))
+        if i < len(times) and times[i] == s:
+            truth = values[i]
+        elif i == 0:
+            truth = values[0]
+        else:
+            w = (s - times[i - 1]) / (times[i] - times[i - 1])
+            truth = values[i - 1] + w * (values[i] - values[i - 1])
+        y = gain * truth + bias
+        if params.bias_step_time_ns is not None and t >= params.bias_step_time_ns:
+            y = y + np.array(params.bias_step)
+        y = y + sigma * rng.standard_normal(params.size)
+        y = np.minimum(np.maximum(y, -high), high)
+        y = np.where(q > 0, q * np.rint(y / np.where(q > 0, q, 1.0)), y)
+        if params.stuck_at_ns is not None and t >= params.stuck_at_ns:
+            stuck = (y if last is None else last) if stuck is None else stuck
+            y = stuck.copy()
+        last = y
+        if params.dropout_ns is not None and params.dropout_ns[0] <= t < params.dropout_ns[1]:
+            y = np.full(params.size, np.nan)
+        out.append((t, y))
+    return out
+
+
+@pytest.mark.parametrize('seed', range(12))
+def test_the_float_model_equals_an_array_implementation_bit_for_bit(seed):
+    rng = np.random.default_rng(100 + seed)
+    size = int(rng.integers(1, 4))
+    period = [0.01, 0.02, 0.1][seed % 3]
+    params = SensorParams(
+        name='random', size=size, period=period, latency=[0.0, 0.003, 0.1][seed % 3],
+        noise=tuple(rng.uniform(0, 0.01, size)), bias=tuple(rng.uniform(-0.01, 0.01, size)),
+        scale_factor=tuple(rng.uniform(-0.1, 0.1, size)),
+        quantization=tuple(rng.choice([0.0, 1e-3, 3e-4], size)),
+        range=tuple(rng.choice([0.05, 0.5, math.inf], size)), seed=seed,
+        stuck_at=0.6 if seed % 4 == 1 else None,
+        dropout=(0.3, 0.45) if seed % 4 == 2 else None,
+        bias_step_time=0.25 if seed % 4 == 3 else None,
+        bias_step=tuple(rng.uniform(-0.02, 0.02, size)))
+    samples = [(k * MS, tuple(rng.normal(0, 0.05, size))) for k in range(0, 1001)]
+    samples[500] = (samples[500][0], (-0.0,) * size)            # signed zeros stay signed
+    model = SensorModel(params)
+    got = [m for t, v in samples for m in model.receive(t, v)]
+    expected = array_reference(params, samples)
+    assert [m.t_ns for m in got] == [t for t, _ in expected]
+    for m, (_, y) in zip(got, expected):
+        assert np.array(m.value).tobytes() == y.tobytes(), (m.t_ns, m.value, y)

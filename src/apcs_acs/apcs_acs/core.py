@@ -11,7 +11,7 @@ parameter tables.
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
 from apcs_common import wire
 from apcs_common.core import Diagnostic, Log, TickCore
@@ -27,16 +27,16 @@ TORQUE_FRAME = 'body'
 VECTOR3 = 'geometry_msgs/msg/Vector3Stamped'
 
 
-def attitude_rad(msg) -> np.ndarray:
-    """Measured roll, pitch, yaw attitude error [rad] (3,) of ``sensors/attitude``."""
+def attitude_rad(msg) -> tuple[float, float, float]:
+    """Measured roll, pitch, yaw attitude error [rad] of ``sensors/attitude``."""
     v = msg.vector
-    return np.array([v.x, v.y, v.z], dtype=float)
+    return v.x, v.y, v.z
 
 
-def rate_rad_s(msg) -> np.ndarray:
-    """Measured body rate [rad/s] (3,): ``angular_velocity`` of ``sensors/gyro``."""
+def rate_rad_s(msg) -> tuple[float, float, float]:
+    """Measured body rate [rad/s]: ``angular_velocity`` of ``sensors/gyro``."""
     w = msg.angular_velocity
-    return np.array([w.x, w.y, w.z], dtype=float)
+    return w.x, w.y, w.z
 
 
 class AcsCore(TickCore):
@@ -53,7 +53,7 @@ class AcsCore(TickCore):
                                        '' if unit == '1' else unit)
         self.params = AcsParams.from_mapping(values, source=f'parameters of {self.name}')
         self.controller = AttitudeController(self.params)
-        nan3 = np.full(3, np.nan)
+        nan3 = (math.nan,) * 3
         self.tick_on(self.params.period, {
             ATTITUDE: (VECTOR3, attitude_rad, nan3),
             GYRO: ('sensor_msgs/msg/Imu', rate_rad_s, nan3)})

@@ -115,6 +115,9 @@ def initial_state() -> ControllerState:
 class AdcsController:
     """The ADCS: ``step(rf_error_xy, apm_angles, command_xy) -> torques`` once per tick.
 
+    The state is kept in plain floats (two axes: several times faster than arrays);
+    ``state`` and ``status`` give it as :class:`ControllerState` and :class:`StepStatus`.
+
     Args:
         params: validated parameters.
         state: state to start from (default: :func:`initial_state`).
@@ -129,12 +132,44 @@ class AdcsController:
         self._kp, self._ki, self._kd, self._b, self._limit = (
             params.vector(n).tolist()
             for n in ('kp', 'ki', 'kd', 'setpoint_weight', 'torque_limit'))
+        self._period = params.period
         self._max_missing = int(math.floor(params.max_hold / params.period + 1e-9))
-        self.state = initial_state() if state is None else state
-        self.status = StepStatus(False, False, np.zeros(2, bool), np.zeros(2, bool), False)
+        self.reset(state)
+        # flags of the last step: held, coasting, saturated (2), frozen (2), command ignored
+        self._flags = (False, False, (False, False), (False, False), False)
 
     def reset(self, state: ControllerState | None = None) -> None:
-        self.state = initial_state() if state is None else state
+        state = initial_state() if state is None else state
+        self._theta = tuple(state.theta_prev.tolist())
+        self._gap = int(state.gap)
+        self._rate = tuple(state.rate.tolist())
+        self._integral = tuple(state.integral.tolist())
+        self._rolloff = tuple(tuple(row) for row in np.asarray(state.rolloff).tolist())
+        self._torque = tuple(state.torque.tolist())
+        self._command = tuple(state.command.tolist())
+        self._missing = int(state.missing)
+
+    @property
+    def state(self) -> ControllerState:
+        return ControllerState(np.array(self._theta), self._gap, np.array(self._rate),
+                               np.array(self._integral), np.array(self._rolloff),
+                               np.array(self._torque), np.array(self._command), self._missing)
+
+    @property
+    def status(self) -> StepStatus:
+        held, coasting, saturated, frozen, ignored = self._flags
+        return StepStatus(held, coasting, np.array(saturated), np.array(frozen), ignored)
+
+    @property
+    def flags(self) -> tuple:
+        """The last step's status in plain values: (held, coasting, saturated per axis,
+        integrator frozen per axis, command ignored)."""
+        return self._flags
+
+    @property
+    def torque(self) -> tuple[float, float]:
+        """The last torque output [N m]."""
+        return self._torque
 
     def step(self, rf_error_xy, apm_angles, command_xy) -> np.ndarray:
         """One tick: beam error (x, y) [rad], APM angles (apm_az, apm_el) [rad], command (x, y)
@@ -143,45 +178,43 @@ class AdcsController:
         Raises:
             MeasurementError: if an input does not have two components.
         """
-        rf = _pair('rf_error_xy', rf_error_xy)
-        theta = _pair('apm_angles', apm_angles)
-        cmd = _pair('command_xy', command_xy)
-        s = self.state
-        command_ignored = not np.isfinite(cmd).all()     # (methods: no np.all wrapper)
-        command = s.command if command_ignored else cmd
-        if not (np.isfinite(rf).all() and np.isfinite(theta).all()):
-            missing = s.missing + 1
+        r0, r1 = _pair('rf_error_xy', rf_error_xy)
+        t0, t1 = _pair('apm_angles', apm_angles)
+        c0, c1 = _pair('command_xy', command_xy)
+        isfinite = math.isfinite
+        command_ignored = not (isfinite(c0) and isfinite(c1))
+        if command_ignored:
+            c0, c1 = self._command
+        else:
+            self._command = (c0, c1)
+        if not (isfinite(r0) and isfinite(r1) and isfinite(t0) and isfinite(t1)):
+            missing = self._missing + 1
             coasting = missing > self._max_missing
-            torque = np.zeros(2) if coasting else s.torque
-            self.state = s._replace(gap=s.gap + 1, torque=torque, command=command,
-                                    missing=missing)
-            self.status = StepStatus(True, coasting, np.zeros(2, bool), np.zeros(2, bool),
-                                     command_ignored)
-            return torque.copy()
-        # the equations of the module docstring per axis in plain floats (for two axes about
-        # 3 x faster than the same operations on arrays)
+            if coasting:
+                self._torque = (0.0, 0.0)
+            self._gap += 1
+            self._missing = missing
+            self._flags = (True, coasting, (False, False), (False, False), command_ignored)
+            return np.array(self._torque)
+        # the equations of the module docstring per axis in plain floats
         (b00, b01), (b10, b11) = self._binv
-        r0, r1 = rf.tolist()
-        c0, c1 = command.tolist()
         d0, d1 = r0 - c0, r1 - c1
         e = (b00 * d0 + b01 * d1, b10 * d0 + b11 * d1)
         weight = self._b
         p0, p1 = b00 * c0 + b01 * c1, b10 * c0 + b11 * c1
         e_p = (b00 * r0 + b01 * r1 - weight[0] * p0, b10 * r0 + b11 * r1 - weight[1] * p1)
-        theta_f = theta.tolist()
-        prev = s.theta_prev.tolist()
-        if math.isfinite(prev[0]) and math.isfinite(prev[1]):
-            span = max(s.gap, 1) * self.params.period
-            difference = ((theta_f[0] - prev[0]) / span, (theta_f[1] - prev[1]) / span)
+        prev0, prev1 = self._theta
+        if isfinite(prev0) and isfinite(prev1):
+            span = max(self._gap, 1) * self._period
+            difference = ((t0 - prev0) / span, (t1 - prev1) / span)
         else:
             difference = (0.0, 0.0)
-        rate_prev, integral_prev = s.rate.tolist(), s.integral.tolist()
-        rolloff_prev = s.rolloff.tolist()
+        rate_prev, integral_prev, rolloff_prev = self._rate, self._integral, self._rolloff
         a, kp, ki, kd, limit = self._a, self._kp, self._ki, self._kd, self._limit
         b0, b1, b2, a1, a2 = self._f
-        period = self.params.period
+        period = self._period
         rate, integral, rolloff, torque = [], [], [], []
-        high, low, frozen = [], [], []
+        saturated, frozen = [], []
         for i in (0, 1):
             lim = limit[i]
             w = a[i] * rate_prev[i] + (1.0 - a[i]) * difference[i]
@@ -199,15 +232,13 @@ class AdcsController:
             x = integral_prev[i] if hold else integral_prev[i] + increment
             integral.append(min(max(x, -lim), lim))
             rate.append(w)
-            high.append(up)
-            low.append(down)
+            saturated.append(up or down)
             frozen.append(hold)
-        torque_array = np.array(torque)
-        self.state = ControllerState(theta.copy(), 1, np.array(rate), np.array(integral),
-                                     np.array(rolloff), torque_array, command, 0)
-        self.status = StepStatus(False, False, np.array(high) | np.array(low),
-                                 np.array(frozen), command_ignored)
-        return torque_array.copy()
+        self._theta, self._gap, self._missing = (t0, t1), 1, 0
+        self._rate, self._integral = tuple(rate), tuple(integral)
+        self._rolloff, self._torque = tuple(rolloff), tuple(torque)
+        self._flags = (False, False, tuple(saturated), tuple(frozen), command_ignored)
+        return np.array(torque)
 
 
 class LinearController(NamedTuple):
@@ -279,12 +310,10 @@ def state_vector(state: ControllerState) -> np.ndarray:
                             state.rolloff[i, 1]] for i in range(2)])
 
 
-def _pair(name: str, values) -> np.ndarray:
+def _pair(name: str, values) -> tuple[float, float]:
     try:
-        array = np.asarray(values, dtype=float)
+        first, second = values
+        return float(first), float(second)
     except (TypeError, ValueError):
-        raise MeasurementError(f'{name}: {values!r} is not two numbers') from None
-    if array.shape != (2,):
-        raise MeasurementError(f'{name}: got shape {array.shape} ({values!r}); expected 2 '
-                               'components')
-    return array
+        raise MeasurementError(f'{name}: {values!r} is not two numbers; expected 2 '
+                               'components') from None

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from apcs_common import wire
 from apcs_common.core import Diagnostic, Log, TickCore
@@ -32,13 +31,13 @@ VECTOR3 = 'geometry_msgs/msg/Vector3Stamped'
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 
 
-def beam_xy(msg) -> np.ndarray:
+def beam_xy(msg) -> tuple[float, float]:
     """x, y of sensors/rf (beam pointing error) or adcs/command (target offset) [rad]."""
     v = msg.vector
-    return np.array([v.x, v.y])
+    return v.x, v.y
 
 
-def apm_angles(msg) -> np.ndarray:
+def apm_angles(msg) -> tuple[float, float]:
     """Positions of apm_az, apm_el [rad], matched by joint name.
 
     Raises:
@@ -50,8 +49,8 @@ def apm_angles(msg) -> np.ndarray:
 def torque_message(t_ns: int, torque) -> bytes:
     """adcs/torque stamped ``t_ns`` (its CDR): names apm_az, apm_el, the torques [N m] in
     effort."""
-    return wire.joint_state(t_ns, AXES, effort=[float(v) for v in torque],
-                            frame_id=TORQUE_FRAME)
+    return wire.joint_state(t_ns, AXES, effort=torque.tolist() if hasattr(torque, 'tolist')
+                            else [float(v) for v in torque], frame_id=TORQUE_FRAME)
 
 
 def _declare(params, defaults, descriptions, units) -> dict:
@@ -71,7 +70,7 @@ class AdcsCore(TickCore):
                                               where=f'{self.name} parameters')
         self.controller = AdcsController(self.params)
         self.tick_on(self.params.period, {
-            RF: (VECTOR3, beam_xy, None), APM: (JOINT_STATE, apm_angles, np.full(2, np.nan)),
+            RF: (VECTOR3, beam_xy, None), APM: (JOINT_STATE, apm_angles, (math.nan, math.nan)),
             COMMAND: (VECTOR3, beam_xy, None)})
         self.outputs = {TORQUE: JOINT_STATE}
         self.output_periods = {TORQUE: self.period_ns}
@@ -88,25 +87,25 @@ class AdcsCore(TickCore):
 
     def _report(self, t_ns: int) -> list:
         """Statuses when the controller's condition changes (not on every tick)."""
-        status = self.controller.status
-        if status.coasting:
+        held, coasting, saturated, _, command_ignored = self.controller.flags
+        if coasting:
             condition = ('ERROR', 'measurements missing longer than max_hold: zero torque')
-        elif status.held:
+        elif held:
             condition = ('WARN', 'measurements missing (non-finite): last torque held')
-        elif status.saturated.any():
-            axes = [a for a, s in zip(AXES, status.saturated) if s]
+        elif saturated[0] or saturated[1]:
+            axes = [a for a, s in zip(AXES, saturated) if s]
             condition = ('WARN', f'torque saturated on {axes}')
         else:
             condition = ('OK', 'running')
         out = []
-        if status.command_ignored:
+        if command_ignored:
             out.append(Diagnostic(t_ns, 'WARN', 'control', f'{COMMAND} at {format_time(t_ns)} '
                                   'not finite; previous command kept', {'stamp_ns': t_ns}))
         if condition != self._condition:
             self._condition = condition
             level, text = condition
             out.append(Diagnostic(t_ns, level, 'control', text, {
-                'stamp_ns': t_ns, 'torque_Nm': list(self.controller.state.torque)}))
+                'stamp_ns': t_ns, 'torque_Nm': list(self.controller.torque)}))
         return out
 
 

@@ -44,26 +44,33 @@ class Event:
     topic: str
     start: float
     duration: float
-    value: np.ndarray        # step/pulse value or chirp amplitude, SI
+    value: tuple[float, ...]     # step/pulse value or chirp amplitude, SI
     f0: float = 0.0
     f1: float = 0.0
 
-    def at(self, t_ns: int) -> np.ndarray:
+    def __post_init__(self):
+        start = round(self.start * NS_PER_S)
+        end = math.inf if self.duration == math.inf else start + round(self.duration * NS_PER_S)
+        object.__setattr__(self, '_span', (start, end))
+        object.__setattr__(self, '_zero', tuple(0.0 * v for v in self.value))
+
+    def at(self, t_ns: int) -> tuple[float, ...]:
         """Value at t [ns]; times are compared as integer nanoseconds, so a 0.4 s pulse is
         active on exactly 0.4 s worth of ticks."""
-        start = round(self.start * NS_PER_S)
+        start, end = self._span
         if t_ns < start:
-            return 0.0 * self.value
+            return self._zero
         if self.kind == 'step':
             return self.value
-        if t_ns >= start + round(self.duration * NS_PER_S):
-            return 0.0 * self.value
+        if t_ns >= end:
+            return self._zero
         if self.kind == 'pulse':
             return self.value
         tau = (t_ns - start) / NS_PER_S
         phase = 2 * math.pi * (self.f0 * tau + (self.f1 - self.f0) * tau * tau
                                / (2 * self.duration))
-        return self.value * math.sin(phase)
+        sine = math.sin(phase)
+        return tuple(v * sine for v in self.value)
 
 
 @dataclass(frozen=True)
@@ -73,11 +80,12 @@ class Scenario:
     period: float
     events: tuple[Event, ...]
 
-    def value(self, topic: str, t_ns: int) -> np.ndarray:
-        total = np.zeros(TOPICS[topic][0])
+    def value(self, topic: str, t_ns: int) -> tuple[float, ...]:
+        """The sum of the topic's events at t [ns] (plain floats, summed in event order)."""
+        total = (0.0,) * TOPICS[topic][0]
         for event in self.events:
             if event.topic == topic:
-                total = total + event.at(t_ns)
+                total = tuple(a + b for a, b in zip(total, event.at(t_ns)))
         return total
 
 
@@ -140,7 +148,7 @@ def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:
         if kind == 'chirp':
             f0 = _number(raw.get('f0'), fail, f'{where}.f0', minimum=0.0)
             f1 = _number(raw.get('f1'), fail, f'{where}.f1', positive=True)
-        events.append(Event(kind, topic, start, duration, value, f0, f1))
+        events.append(Event(kind, topic, start, duration, tuple(value.tolist()), f0, f1))
     return Scenario(str(data.get('name', Path(str(path)).stem)), str(data.get('description', '')),
                     period, tuple(events))
 
@@ -187,8 +195,7 @@ class ScenarioCore(TickCore):
         out = []
         for topic, frame in FRAMES.items():
             value = self.scenario.value(topic, t_ns)
-            out.append((topic, wire.vector3_stamped(t_ns, frame, [float(v) for v in
-                                                                  (*value, 0.0)[:3]])))
+            out.append((topic, wire.vector3_stamped(t_ns, frame, (*value, 0.0)[:3])))
         return out
 
 

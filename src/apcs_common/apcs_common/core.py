@@ -24,13 +24,16 @@ handed to ``compute``.
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Callable, Mapping
 from typing import Any
 
 from . import wire
-from .lockstep import Diagnostic, Log, TickGate, format_time, period_ns  # noqa: F401 (items)
+from .lockstep import NS_PER_S, Diagnostic, Log, TickGate, format_time, period_ns  # noqa: F401
 
 CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
+_LITTLE_ENDIAN = b'\x00\x01'          # XCDR1 little endian, what rmw_fastrtps sends
+_STAMP = struct.Struct('<iI')
 DIAGNOSTICS = '/diagnostics'
 
 
@@ -121,6 +124,13 @@ class TickCore(Core):
         return self._gate.next_tick
 
     def receive(self, topic: str, data: bytes, now: float) -> list:
+        if data[:2] == _LITTLE_ENDIAN and len(data) >= 12:
+            # the stamp leads every input type (a header, or Clock's Time): a message that
+            # the gate would drop (off the grid, or already answered) is not even decoded
+            sec, nanosec = _STAMP.unpack_from(data, 4)
+            t_ns = sec * NS_PER_S + nanosec
+            if t_ns % self.period_ns or t_ns < self._gate.next_tick:
+                return []
         decode, stamp, convert, missing = self._readers[topic]
         try:
             view = decode(data)

@@ -99,6 +99,9 @@ class TickGate:
             raise LockstepError(f'{topic!r} is not an input of this node ({list(self.inputs)})')
         if stamp < self.next_tick or stamp % self.period:
             return []
+        if stamp == self.next_tick and len(self.inputs) == 1 and not self._pending:
+            self.next_tick += self.period        # one input, in order: the usual case
+            return [(stamp, {topic: value})]
         self._pending.setdefault(stamp, {}).setdefault(topic, value)
         if len(self._pending) > self.MAX_PENDING:
             raise LockstepError(f'{len(self._pending)} ticks wait for {self.missing()} since '

@@ -105,6 +105,71 @@ def _doubles(data: bytes, values: Sequence[float]) -> bytes:
     return _pad(data, 8) + struct.pack(f'<{count}d', *values)
 
 
+# Each message is packed by one struct.Struct built once per layout (frame, joint names,
+# sequence lengths): its constant parts (frame and name strings, sequence lengths, padding)
+# are ``s`` fields given as bytes, the rest the stamp and the doubles. About 3 x faster than
+# assembling the bytes piece by piece; tests/test_wire.py checks every encoder against
+# ``serialize_message``.
+_CACHE_LIMIT = 256
+_structs: dict[tuple, tuple[struct.Struct, tuple[bytes, ...]]] = {}
+
+
+def _template(key: tuple, head: bytes, counts: Sequence[int]):
+    """(Struct, constant segments) of encapsulation, stamp, ``head`` (the bytes after the
+    stamp up to the first sequence), then one sequence<float64> of each length in
+    ``counts``: each segment holds the padding and length before its sequence's values."""
+    found = _structs.get(key)
+    if found is not None:
+        return found
+    segments, current, offset = [], bytearray(head), 8 + len(head)
+    fmt = ['<4siI']
+    for count in counts:
+        pad = -offset % 4
+        current += bytes(pad) + _U32.pack(count)
+        offset += pad + 4
+        if count:
+            pad = -offset % 8
+            current += bytes(pad)
+            offset += pad
+        segments.append(bytes(current))
+        current.clear()
+        fmt.append(f'{len(segments[-1])}s{count}d')
+        offset += 8 * count
+    found = (struct.Struct(''.join(fmt)), tuple(segments))
+    if len(_structs) < _CACHE_LIMIT:
+        _structs[key] = found
+    return found
+
+
+def _fixed(key: tuple, head: bytes, count: int) -> struct.Struct:
+    """The Struct of encapsulation, stamp, ``head``, padding to 8, ``count`` doubles."""
+    found = _structs.get(key)
+    if found is None:
+        pad = -(8 + len(head)) % 8
+        found = (struct.Struct(f'<4siI{len(head) + pad}s{count}d'), (head + bytes(pad),))
+        if len(_structs) < _CACHE_LIMIT:
+            _structs[key] = found
+    return found
+
+
+def _frame(frame_id: str) -> bytes:
+    frame = _frames.get(frame_id)
+    if frame is None:
+        frame = _string(frame_id)
+        if len(_frames) < _CACHE_LIMIT:
+            _frames[frame_id] = frame
+    return frame
+
+
+def _packed(st: struct.Struct, t_ns: int, *args) -> bytes:
+    sec, nanosec = divmod(t_ns, NS_PER_S)
+    try:
+        return st.pack(ENCAPSULATION, sec, nanosec, *args)
+    except struct.error:
+        _stamp(t_ns)             # a stamp out of range is named; anything else is raised as is
+        raise
+
+
 def clock(t_ns: int) -> bytes:
     """rosgraph_msgs/Clock."""
     return ENCAPSULATION + _stamp(t_ns)
@@ -112,24 +177,33 @@ def clock(t_ns: int) -> bytes:
 
 def vector3_stamped(t_ns: int, frame_id: str, values: Sequence[float]) -> bytes:
     """geometry_msgs/Vector3Stamped; ``values`` x, y, z."""
-    return _pad(_header(t_ns, frame_id), 8) + _D3.pack(*values)
+    st, (head,) = _fixed(('v3', frame_id), _frame(frame_id), 3)
+    x, y, z = values
+    return _packed(st, t_ns, head, x, y, z)
 
 
 def quaternion_stamped(t_ns: int, frame_id: str, xyzw: Sequence[float]) -> bytes:
     """geometry_msgs/QuaternionStamped; ``xyzw`` x, y, z, w."""
-    return _pad(_header(t_ns, frame_id), 8) + _D4.pack(*xyzw)
+    st, (head,) = _fixed(('q', frame_id), _frame(frame_id), 4)
+    x, y, z, w = xyzw
+    return _packed(st, t_ns, head, x, y, z, w)
 
 
 def joint_state(t_ns: int, names: Sequence[str], position: Sequence[float] = (),
                 velocity: Sequence[float] = (), effort: Sequence[float] = (),
                 frame_id: str = '') -> bytes:
     """sensor_msgs/JointState."""
-    data = _pad(_header(t_ns, frame_id), 4) + _U32.pack(len(names))
-    for name in names:
-        data = _pad(data, 4) + _string(name)
-    for values in (position, velocity, effort):
-        data = _doubles(data, values)
-    return data
+    names = tuple(names)
+    key = ('js', frame_id, names, len(position), len(velocity), len(effort))
+    found = _structs.get(key)
+    if found is None:
+        head = bytearray(_frame(frame_id))
+        head += bytes(-(8 + len(head)) % 4) + _U32.pack(len(names))
+        for name in names:
+            head += bytes(-(8 + len(head)) % 4) + _string(name)
+        found = _template(key, bytes(head), key[3:])
+    st, (a, b, c) = found
+    return _packed(st, t_ns, a, *position, b, *velocity, c, *effort)
 
 
 def imu(t_ns: int, frame_id: str, orientation: Sequence[float],
@@ -142,10 +216,10 @@ def imu(t_ns: int, frame_id: str, orientation: Sequence[float],
     sizes = tuple(len(part) for part in parts)
     if sizes != (4, 9, 3, 9, 3, 9):
         raise WireError(f'sensor_msgs/Imu: component sizes {sizes}, expected (4, 9, 3, 9, 3, 9)')
-    values = (*orientation, *orientation_covariance, *angular_velocity,
-              *angular_velocity_covariance, *linear_acceleration,
-              *linear_acceleration_covariance)
-    return _pad(_header(t_ns, frame_id), 8) + _D37.pack(*values)
+    st, (head,) = _fixed(('imu', frame_id), _frame(frame_id), 37)
+    return _packed(st, t_ns, head, *orientation, *orientation_covariance, *angular_velocity,
+                   *angular_velocity_covariance, *linear_acceleration,
+                   *linear_acceleration_covariance)
 
 
 def float64_multi_array(dims: Sequence[tuple[str, int, int]], data: Sequence[float],
@@ -163,7 +237,15 @@ def float64_multi_array(dims: Sequence[tuple[str, int, int]], data: Sequence[flo
         out = _pad(out, 4) + _U32.pack(data_offset)
         if key is not None and len(_layouts) < 64:
             _layouts[key] = out
-    return _doubles(out, data)
+    count = len(data)
+    shape = ('fma', len(out), count)
+    st = _structs.get(shape)
+    if st is None:
+        pad = (-(len(out) - HEADER_SIZE + 4) % 8) if count else 0
+        st = struct.Struct(f'<{len(out)}sI{pad}x{count}d')
+        if len(_structs) < _CACHE_LIMIT:
+            _structs[shape] = st
+    return st.pack(out, count, *data)
 
 
 DIAGNOSTIC_LEVELS = {'OK': 0, 'WARN': 1, 'ERROR': 2, 'STALE': 3}
@@ -301,51 +383,85 @@ DECODERS = {
 }
 
 
-# Fast paths for what rmw_fastrtps sends (XCDR1 little endian): about 3 x faster than the
-# reader above; anything else, or any inconsistency, goes to the reader, which names it.
+# Fast paths for what rmw_fastrtps sends (XCDR1 little endian): several times faster than
+# the reader above; anything else, or any inconsistency, goes to the reader, which names it.
+# The frame strings and (for JointState) the layouts seen are kept: a publisher's frame and
+# joint names do not change, so most messages are read by one unpack after a prefix compare.
 _HEAD = struct.Struct('<iII')
+_LE = b'\x00\x01'
+_frame_names: dict[bytes, str] = {}
 
 
-def _fast_header(data: bytes) -> tuple[Header, int] | None:
-    """The header and the offset after it, or None to leave the payload to the reader."""
-    if data[:2] != b'\x00\x01' or len(data) < 16:
-        return None
-    sec, nanosec, size = _HEAD.unpack_from(data, 4)
-    end = 16 + size
-    if size == 0 or end > len(data) or data[end - 1] != 0:
-        return None
-    try:
-        frame = data[16:end - 1].decode('utf-8')
-    except UnicodeDecodeError:
-        return None
-    return Header(Time(sec, nanosec), frame), end
+def _frame_at(data: bytes, end: int) -> str | None:
+    raw = data[16:end - 1]
+    frame = _frame_names.get(raw)
+    if frame is None:
+        try:
+            frame = raw.decode('utf-8')
+        except UnicodeDecodeError:
+            return None
+        if len(_frame_names) < _CACHE_LIMIT:
+            _frame_names[raw] = frame
+    return frame
 
 
-def _fast_doubles(data: bytes, pos: int, unpack: struct.Struct) -> tuple | None:
-    pos += -(pos - HEADER_SIZE) % 8
-    if pos + unpack.size > len(data):
-        return None
-    return unpack.unpack_from(data, pos)
+_new = tuple.__new__       # a named tuple made from a tuple at C speed (no __new__ call)
 
 
-def _fast(read, size: struct.Struct, build):
+def _fixed_decoder(read, count: int, build):
+    """A decoder of a header and then ``count`` doubles; ``build(header, values)``."""
+    unpack = struct.Struct(f'<{count}d').unpack_from
+    size8 = 8 * count
+    head = _HEAD.unpack_from
+    frames = _frame_names
+
     def decode_fast(data: bytes):
-        head = _fast_header(data)
-        if head is not None:
-            values = _fast_doubles(data, head[1], size)
-            if values is not None:
-                return build(head[0], values)
-        return read(_Reader(data))
+        n = len(data)
+        if data[:2] == _LE and n >= 16:
+            sec, nanosec, size = head(data, 4)
+            end = 16 + size
+            if size and end <= n and data[end - 1] == 0:
+                frame = frames.get(data[16:end - 1]) or _frame_at(data, end)
+                pos = end + (-(end - HEADER_SIZE) % 8)
+                if frame is not None and pos + size8 <= n:
+                    return build(_new(Header, (_new(Time, (sec, nanosec)), frame)),
+                                 unpack(data, pos))
+        return read(data)
     return decode_fast
 
 
-def _fast_joint_state(data: bytes):
-    head = _fast_header(data)
-    if head is None:
-        return _joint_state(_Reader(data))
-    header, pos = head
-    size = len(data)
+class _JointLayout:
+    """A JointState layout seen before: the bytes from the frame string to the first
+    sequence's length, the names, where each sequence's length and values are."""
+
+    __slots__ = ('prefix', 'frame', 'names', 'struct', 'counts')
+
+    def __init__(self, prefix, frame, names, fmt, counts):
+        self.prefix, self.frame, self.names = prefix, frame, names
+        self.struct, self.counts = struct.Struct(fmt), counts
+
+
+_joint_layouts: dict[int, _JointLayout] = {}     # by payload size
+
+
+def _fast_joint_state(data: bytes, slow):
+    n = len(data)
+    layout = _joint_layouts.get(n)
+    if layout is not None and data[:2] == _LE and data.startswith(layout.prefix, 12):
+        values = layout.struct.unpack_from(data, 12 + len(layout.prefix))
+        p, v, e = layout.counts
+        if values[0] == p and values[1 + p] == v and values[2 + p + v] == e:
+            return _new(JointState, (
+                _new(Header, (_new(Time, _TIME.unpack_from(data, 4)), layout.frame)),
+                layout.names, values[1:1 + p], values[2 + p:2 + p + v], values[3 + p + v:]))
+    if data[:2] != _LE or n < 16:
+        return slow(data)
     try:
+        sec, nanosec, size = _HEAD.unpack_from(data, 4)
+        pos = 16 + size
+        if size == 0 or pos > n or data[pos - 1] != 0:
+            raise WireError
+        frame = data[16:pos - 1].decode('utf-8')
         pos += -pos % 4                     # offsets from 0 here: the header is 4 bytes
         count, = _U32.unpack_from(data, pos)
         pos += 4
@@ -354,36 +470,77 @@ def _fast_joint_state(data: bytes):
             pos += -pos % 4
             length, = _U32.unpack_from(data, pos)
             end = pos + 4 + length
-            if length == 0 or end > size or data[end - 1] != 0:
+            if length == 0 or end > n or data[end - 1] != 0:
                 raise WireError
             names.append(data[pos + 4:end - 1].decode('utf-8'))
             pos = end
-        sequences = []
+        names_end = pos
+        sequences, fmt, counts = [], ['<'], []
         for _ in range(3):
-            pos += -pos % 4
+            pad = -pos % 4
+            pos += pad
             length, = _U32.unpack_from(data, pos)
             pos += 4
+            fmt.append(f'{pad}xI')
             if length:
-                pos += -(pos - HEADER_SIZE) % 8
+                pad8 = -(pos - HEADER_SIZE) % 8
+                pos += pad8
                 sequences.append(struct.unpack_from(f'<{length}d', data, pos))
+                fmt.append(f'{pad8}x{length}d')
                 pos += 8 * length
             else:
                 sequences.append(())
+            counts.append(length)
     except (struct.error, WireError, UnicodeDecodeError):
-        return _joint_state(_Reader(data))      # names the defect
-    return JointState(header, tuple(names), *sequences)
+        return slow(data)                       # names the defect
+    view = JointState(Header(Time(sec, nanosec), frame), tuple(names), *sequences)
+    if pos == n and len(_joint_layouts) < _CACHE_LIMIT:
+        # the struct reads from the end of the names (the first pad included); the prefix
+        # is everything between the stamp and there
+        _joint_layouts[n] = _JointLayout(bytes(data[12:names_end]), frame, view.name,
+                                         ''.join(fmt), tuple(counts))
+    return view
+
+
+def _slow(name: str):
+    """The reader of a type, its errors naming the type."""
+    read = DECODERS[name]
+
+    def decode_slow(data: bytes):
+        try:
+            return read(_Reader(data))
+        except WireError as exc:
+            raise WireError(f'{name}: {exc}') from None
+    return decode_slow
+
+
+def _fast_clock(slow):
+    unpack = _TIME.unpack_from
+
+    def decode_fast(data: bytes):
+        if data[:2] == _LE and len(data) >= 12:
+            return _new(Clock, (_new(Time, unpack(data, 4)),))
+        return slow(data)
+    return decode_fast
+
+
+def _fast_joint_state_of(slow):
+    def decode_fast(data: bytes):
+        return _fast_joint_state(data, slow)
+    return decode_fast
 
 
 _FAST = {
-    'sensor_msgs/msg/JointState': _fast_joint_state,
-    'geometry_msgs/msg/Vector3Stamped': _fast(
-        _vector3_stamped, _D3, lambda header, v: Vector3Stamped(header, Vector3(*v))),
-    'geometry_msgs/msg/QuaternionStamped': _fast(
-        _quaternion_stamped, _D4, lambda header, v: QuaternionStamped(header, Quaternion(*v))),
-    'sensor_msgs/msg/Imu': _fast(
-        _imu, _D37, lambda header, v: Imu(header, Quaternion(*v[0:4]), v[4:13],
-                                          Vector3(*v[13:16]), v[16:25], Vector3(*v[25:28]),
-                                          v[28:37])),
+    'rosgraph_msgs/msg/Clock': _fast_clock,
+    'sensor_msgs/msg/JointState': _fast_joint_state_of,
+    'geometry_msgs/msg/Vector3Stamped': lambda slow: _fixed_decoder(
+        slow, 3, lambda header, v: _new(Vector3Stamped, (header, _new(Vector3, v)))),
+    'geometry_msgs/msg/QuaternionStamped': lambda slow: _fixed_decoder(
+        slow, 4, lambda header, v: _new(QuaternionStamped, (header, _new(Quaternion, v)))),
+    'sensor_msgs/msg/Imu': lambda slow: _fixed_decoder(
+        slow, 37, lambda header, v: _new(Imu, (header, _new(Quaternion, v[0:4]), v[4:13],
+                                               _new(Vector3, v[13:16]), v[16:25],
+                                               _new(Vector3, v[25:28]), v[28:37]))),
 }
 
 
@@ -400,15 +557,9 @@ def decoder(msg_type):
     """The decoder of a message type, an rclpy message class or its name
     ('geometry_msgs/msg/Vector3Stamped'): ``data -> view``; KeyError if there is none."""
     name = type_name(msg_type)
-    read = DECODERS[name]
-    fast = _FAST.get(name, lambda data: read(_Reader(data)))
-
-    def decode_view(data: bytes):
-        try:
-            return fast(data)
-        except WireError as exc:
-            raise WireError(f'{name}: {exc}') from None
-    return decode_view
+    slow = _slow(name)
+    fast = _FAST.get(name)
+    return slow if fast is None else fast(slow)
 
 
 # -- reading views (and rclpy messages, which have the same field names) ----------------------
@@ -428,21 +579,24 @@ def vector3_array(msg) -> np.ndarray:
     return np.array([v.x, v.y, v.z])
 
 
-def joint_values(msg, field: str, names: Sequence[str]) -> np.ndarray:
+def joint_values(msg, field: str, names: Sequence[str]) -> tuple[float, ...]:
     """Values of a JointState's ``field`` ('position', 'velocity', 'effort') ordered as
     ``names``.
 
     Raises:
         ValueError: naming the joints that are missing or the field's length mismatch.
     """
-    values = list(getattr(msg, field))
-    if len(values) != len(msg.name):
-        raise ValueError(f'{field} has {len(values)} values for {len(msg.name)} joint names')
-    by_name = dict(zip(msg.name, values))
+    values = getattr(msg, field)
+    joints = msg.name
+    if len(values) != len(joints):
+        raise ValueError(f'{field} has {len(values)} values for {len(joints)} joint names')
+    if tuple(joints) == tuple(names):            # the usual case: already in that order
+        return tuple(float(v) for v in values)
+    by_name = dict(zip(joints, values))
     missing = [name for name in names if name not in by_name]
     if missing:
-        raise ValueError(f'joints {missing} missing (got {list(msg.name)})')
-    return np.array([by_name[name] for name in names], dtype=float)
+        raise ValueError(f'joints {missing} missing (got {list(joints)})')
+    return tuple(float(by_name[name]) for name in names)
 
 
 def decode(msg_type, data: bytes):

@@ -94,7 +94,8 @@ class LockstepPlant:
         if topic == 'adcs/torque':
             values = wire.joint_values(message, 'effort', self._drive_axes)
         else:
-            values = wire.vector3_array(message)
+            v = message.vector
+            values = (v.x, v.y, v.z)
         values = self.sim.check_input(plant_input, values, self._limits.get(topic, math.inf))
         self.sim.set_input(plant_input, values)
 

@@ -152,20 +152,23 @@ class Simulator:
         span = self.inputs[name][0]
         return span.stop - span.start
 
-    def check_input(self, name: str, values, limit: float) -> np.ndarray:
-        """Validate an input: right size, finite, |value| <= limit. Returns it as an array."""
-        values = np.asarray(values, dtype=float)
+    def check_input(self, name: str, values, limit: float) -> tuple[float, ...]:
+        """Validate an input: right size, finite, |value| <= limit. Returns it as floats."""
+        try:
+            values = tuple(float(v) for v in values)
+        except (TypeError, ValueError):
+            raise ModelError(f'{name}: {values!r} is not a sequence of numbers') from None
         size = self.input_size(name)
-        if values.shape != (size,):
-            raise ModelError(f'{name}: got {values.shape[0] if values.ndim else 1} values, '
-                             f'expected {size}')
-        if not np.isfinite(values).all():      # ndarray methods: no np.all wrapper
-            raise ModelError(f'{name}: value {values.tolist()} is not finite')
-        if (np.abs(values) > limit).any():
-            raise ModelError(f'{name}: value {values.tolist()} exceeds the limit {limit:g}')
+        if len(values) != size:
+            raise ModelError(f'{name}: got {len(values)} values, expected {size}')
+        for value in values:
+            if not math.isfinite(value):
+                raise ModelError(f'{name}: value {list(values)} is not finite')
+            if abs(value) > limit:
+                raise ModelError(f'{name}: value {list(values)} exceeds the limit {limit:g}')
         return values
 
-    def set_input(self, name: str, values: np.ndarray) -> None:
+    def set_input(self, name: str, values) -> None:
         self.u[self.inputs[name][0]] = values
 
     def advance(self, steps: int) -> None:

@@ -5,10 +5,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import numpy as np
 
 
-def euler_321(quat: Sequence[float]) -> np.ndarray:
+def euler_321(quat: Sequence[float]) -> tuple[float, float, float]:
     """3-2-1 (yaw, then pitch, then roll) Euler angles of a quaternion.
 
     Args:
@@ -19,19 +18,18 @@ def euler_321(quat: Sequence[float]) -> np.ndarray:
             angles.
 
     Returns:
-        [roll, pitch, yaw] [rad]: roll and yaw in (-pi, pi], pitch in [-pi/2, pi/2]; all NaN
+        (roll, pitch, yaw) [rad]: roll and yaw in (-pi, pi], pitch in [-pi/2, pi/2]; all NaN
         for a zero or non-finite quaternion. For small rotations they are twice the vector
         part of the quaternion (the rotation vector).
     """
-    q = np.asarray(quat, dtype=float)
-    if q.shape != (4,):
-        raise ValueError(f'a quaternion has 4 components (x, y, z, w), got shape {q.shape}')
-    x, y, z, w = q.tolist()              # plain floats from here: 4 components, no arrays
+    if len(quat) != 4:
+        raise ValueError(f'a quaternion has 4 components (x, y, z, w), got {len(quat)}')
+    x, y, z, w = (float(v) for v in quat)    # plain floats: 4 components, no arrays
     norm = math.sqrt(x * x + y * y + z * z + w * w)
     if not (math.isfinite(norm) and norm > 0.0):
-        return np.full(3, np.nan)
+        return (math.nan, math.nan, math.nan)
     x, y, z, w = x / norm, y / norm, z / norm, w / norm
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     pitch = math.asin(min(1.0, max(-1.0, 2.0 * (w * y - z * x))))
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.array([roll, pitch, yaw])
+    return roll, pitch, yaw

@@ -10,7 +10,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from apcs_common import wire
-from apcs_common.wire import joint_values, vector3_array
+from apcs_common.wire import joint_values
 
 from .attitude import euler_321
 from .model import Measurement
@@ -26,20 +26,20 @@ class Codec(NamedTuple):
     truth_type: str                 # message type name
     output_topic: str
     output_type: str
-    truth: Callable[[Any], np.ndarray]
+    truth: Callable[[Any], tuple]
     """truth message -> truth vector of the model (raises ValueError on a malformed one)"""
     output: Callable[[Measurement, SensorParams], bytes]
     """measurement -> the CDR of its message, stamped with its tick (apcs_common.wire)"""
 
 
-def earth_truth(msg) -> np.ndarray:
+def earth_truth(msg) -> tuple:
     """[roll, pitch, yaw] [rad]: 3-2-1 Euler angles of the body relative to the reference."""
     q = msg.quaternion
     return euler_321((q.x, q.y, q.z, q.w))
 
 
 def earth_output(m: Measurement, params: SensorParams) -> bytes:
-    return wire.vector3_stamped(m.t_ns, 'body', m.value.tolist())
+    return wire.vector3_stamped(m.t_ns, 'body', m.value)
 
 
 ABSENT = (-1.0,) + (0.0,) * 8       # covariance of a field the message does not carry
@@ -56,39 +56,46 @@ def gyro_output(m: Measurement, params: SensorParams) -> bytes:
     """sensor_msgs/Imu: angular_velocity [rad/s], its covariance diag(noise^2); orientation
     and linear acceleration marked absent (covariance[0] = -1, sensor_msgs/Imu convention)."""
     covariance = _rate_covariance(tuple(params.noise))
-    return wire.imu(m.t_ns, 'body', IDENTITY, ABSENT, m.value.tolist(),
+    return wire.imu(m.t_ns, 'body', IDENTITY, ABSENT, m.value,
                     covariance, ZERO3, ABSENT)
 
 
-def rf_truth(msg) -> np.ndarray:
+def gyro_truth(msg) -> tuple:
+    """Body rate [x, y, z] [rad/s]."""
+    v = msg.vector
+    return v.x, v.y, v.z
+
+
+def rf_truth(msg) -> tuple:
     """Beam pointing error [x, y] [rad] (z is 0 by contract and not used)."""
-    return vector3_array(msg)[:2]
+    v = msg.vector
+    return v.x, v.y
 
 
 def rf_output(m: Measurement, params: SensorParams) -> bytes:
-    x, y = m.value.tolist()
+    x, y = m.value
     return wire.vector3_stamped(m.t_ns, 'beam', (x, y, 0.0))
 
 
-def apm_truth(msg) -> np.ndarray:
+def apm_truth(msg) -> tuple:
     """[apm_az, apm_el] drive angles [rad], matched by joint name."""
     return joint_values(msg, 'position', APM_JOINTS)
 
 
 def apm_output(m: Measurement, params: SensorParams) -> bytes:
-    return wire.joint_state(m.t_ns, APM_JOINTS, position=m.value.tolist(), frame_id='apm')
+    return wire.joint_state(m.t_ns, APM_JOINTS, position=m.value, frame_id='apm')
 
 
 MIRROR_JOINTS = ('mirror',)   # apparatus 2's one drive axis (plants/apparatus2.yaml)
 
 
-def mirror_truth(msg) -> np.ndarray:
+def mirror_truth(msg) -> tuple:
     """[mirror] drive angle [rad] of apparatus 2, matched by joint name."""
     return joint_values(msg, 'position', MIRROR_JOINTS)
 
 
 def mirror_output(m: Measurement, params: SensorParams) -> bytes:
-    return wire.joint_state(m.t_ns, MIRROR_JOINTS, position=m.value.tolist(), frame_id='apm')
+    return wire.joint_state(m.t_ns, MIRROR_JOINTS, position=m.value, frame_id='apm')
 
 
 QUATERNION = 'geometry_msgs/msg/QuaternionStamped'
@@ -99,7 +106,7 @@ JOINT_STATE = 'sensor_msgs/msg/JointState'
 CODECS: dict[str, Codec] = {
     'earth': Codec('truth/attitude', QUATERNION, 'sensors/attitude', VECTOR3,
                    earth_truth, earth_output),
-    'gyro': Codec('truth/rate', VECTOR3, 'sensors/gyro', IMU, vector3_array,
+    'gyro': Codec('truth/rate', VECTOR3, 'sensors/gyro', IMU, gyro_truth,
                   gyro_output),
     'rf': Codec('truth/beam', VECTOR3, 'sensors/rf', VECTOR3, rf_truth,
                 rf_output),

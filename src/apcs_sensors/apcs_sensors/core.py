@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any, NamedTuple
 
-import numpy as np
+import math
 
 from apcs_common import wire
 from apcs_common.core import Core, Diagnostic, Log
@@ -99,7 +99,7 @@ class SensorsCore(Core):
                 truth = channel.codec.truth(view)
                 self._truth_errors.pop(name, None)
             except ValueError as exc:
-                truth = np.full(channel.kind.size, np.nan)
+                truth = (math.nan,) * channel.kind.size
                 if self._truth_errors.get(name) != str(exc):  # report once, not every message
                     self._truth_errors[name] = str(exc)
                     out.append(Diagnostic(t_ns, 'ERROR', name, f'{topic} stamped '

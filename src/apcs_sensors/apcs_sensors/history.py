@@ -1,10 +1,13 @@
-"""A bounded, time-ordered history of truth samples with linear interpolation (latency)."""
+"""A bounded, time-ordered history of truth samples with linear interpolation (latency).
+
+Values are tuples of floats (a sample is a few components: plain floats are several times
+faster than arrays here, and give the same numbers: the interpolation is the same IEEE
+operation per component as NumPy's).
+"""
 
 from __future__ import annotations
 
 from bisect import bisect_left, bisect_right
-
-import numpy as np
 
 from .errors import MeasurementError
 
@@ -26,7 +29,7 @@ class TruthHistory:
         self.size = size
         self.max_samples = max_samples
         self._times: list[int] = []
-        self._values: list[np.ndarray] = []
+        self._values: list[tuple[float, ...]] = []
 
     def __len__(self) -> int:
         return len(self._times)
@@ -35,19 +38,26 @@ class TruthHistory:
     def times(self) -> tuple[int, ...]:
         return tuple(self._times)
 
-    def add(self, t_ns: int, value: np.ndarray) -> bool:
-        """Insert a sample in time order; return False (and keep the first) for a stamp that is
-        already stored."""
-        i = bisect_left(self._times, t_ns)
-        if i < len(self._times) and self._times[i] == t_ns:
-            return False
-        self._times.insert(i, t_ns)
-        self._values.insert(i, np.array(value, dtype=float))
+    def add(self, t_ns: int, value) -> bool:
+        """Insert a sample (a sequence of floats, kept as a tuple) in time order; return False
+        (and keep the first) for a stamp that is already stored."""
+        if type(value) is not tuple:
+            value = tuple(map(float, value))
+        times = self._times
+        if not times or t_ns > times[-1]:              # the usual case: the newest sample
+            times.append(t_ns)
+            self._values.append(value)
+        else:
+            i = bisect_left(times, t_ns)
+            if times[i] == t_ns:
+                return False
+            times.insert(i, t_ns)
+            self._values.insert(i, value)
         if len(self._times) > self.max_samples:
             del self._times[0], self._values[0]
         return True
 
-    def at(self, t_ns: int) -> np.ndarray:
+    def at(self, t_ns: int) -> tuple[float, ...]:
         """The truth at ``t_ns``: the sample stamped t_ns if there is one (exactly), else the
         linear interpolation between the samples around it; before the first sample, the first
         sample (held).
@@ -61,16 +71,16 @@ class TruthHistory:
             raise MeasurementError(f'no truth sample stored (needed at t = {t_ns} ns)')
         i = bisect_left(times, t_ns)
         if i < len(times) and times[i] == t_ns:
-            return self._values[i].copy()
+            return self._values[i]
         if i == 0:
-            return self._values[0].copy()
+            return self._values[0]
         if i == len(times):
             raise MeasurementError(f'no truth sample at or after t = {t_ns} ns (the newest is '
                                    f'stamped {times[-1]} ns): the model does not extrapolate')
         t0, t1 = times[i - 1], times[i]
         v0, v1 = self._values[i - 1], self._values[i]
         weight = (t_ns - t0) / (t1 - t0)
-        return v0 + weight * (v1 - v0)
+        return tuple(a + weight * (b - a) for a, b in zip(v0, v1))
 
     def forget_before(self, t_ns: int) -> None:
         """Drop the samples that no interpolation at a time >= t_ns can use: all but the newest

@@ -19,6 +19,12 @@ At each tick t = n T (T = ``period``), in this order:
 
 All fault times compare with the output time t (the stamp). The state is explicit and depends
 only on the truth samples received and the configuration, so a run is reproducible bit for bit.
+
+The arithmetic is per axis in plain floats (a sensor has one to three axes: about five times
+faster than the same operations on arrays); each step is the same IEEE operation NumPy makes
+per element, so the outputs equal an array implementation of the steps bit for bit
+(tests/test_sensors.py checks one). The normal draws are taken ``NOISE_BLOCK`` ticks at a
+time: a Generator's stream does not depend on how its draws are grouped.
 """
 
 from __future__ import annotations
@@ -37,6 +43,9 @@ from .params import SensorParams
 
 TRUTH = 'truth'
 """Name of the model's single input in its tick gate."""
+NOISE_BLOCK = 1024
+"""Ticks of normal draws taken from the generator at once."""
+NO_FAULTS: frozenset = frozenset()
 
 
 class Fault(enum.Enum):
@@ -59,7 +68,7 @@ class Measurement(NamedTuple):
     """
 
     t_ns: int
-    value: np.ndarray
+    value: tuple[float, ...]
     faults: frozenset[Fault]
     changed: bool
 
@@ -77,25 +86,29 @@ class SensorModel:
         self._history = TruthHistory(params.size, max_history)
         self._gate = TickGate([TRUTH], params.period_ns)
         self._rng = np.random.default_rng(params.seed)
-        self._gain = 1.0 + np.array(params.scale_factor)
-        self._bias = np.array(params.bias)
-        self._bias_step = np.array(params.bias_step)
-        self._sigma = np.array(params.noise)
-        self._range = np.array(params.range)
-        self._q = np.array(params.quantization)
-        self._q_on = self._q > 0
-        self._any_q = bool(self._q_on.any())
-        self._low = -self._range
-        self._q_div = np.where(self._q_on, self._q, 1.0)
+        self._normals: list[float] = []
+        self._normal_at = 0
+        self._size = params.size
+        self._axes = range(params.size)
+        self._gain = tuple(1.0 + v for v in params.scale_factor)
+        self._bias = tuple(params.bias)
+        self._bias_step = tuple(params.bias_step)
+        self._sigma = tuple(params.noise)
+        self._range = tuple(params.range)
+        self._low = tuple(-v for v in params.range)
+        self._q = tuple(params.quantization)
+        self._any_q = any(q > 0 for q in self._q)
         self._period = params.period_ns
         self._latency = params.latency_ns
         self._stuck_at = params.stuck_at_ns
         self._dropout = params.dropout_ns
         self._step_at = params.bias_step_time_ns
+        self._any_fault = (self._stuck_at is not None or self._dropout is not None
+                           or self._step_at is not None)
         self._last_tick: int | None = None
-        self._last_value: np.ndarray | None = None
-        self._stuck_value: np.ndarray | None = None
-        self._faults: frozenset[Fault] = frozenset()
+        self._last_value: tuple[float, ...] | None = None
+        self._stuck_value: tuple[float, ...] | None = None
+        self._faults: frozenset[Fault] = NO_FAULTS
 
     @property
     def last_tick(self) -> int | None:
@@ -121,10 +134,13 @@ class SensorModel:
         Raises:
             MeasurementError: ``truth`` does not have ``size`` components.
         """
-        value = np.asarray(truth, dtype=float)
-        if value.shape != (self.params.size,):
+        try:
+            value = tuple(map(float, truth))
+        except (TypeError, ValueError):
+            value = None
+        if value is None or len(value) != self._size:
             raise MeasurementError(f'{self.params.name}: truth stamped {format_time(t_ns)} has '
-                                   f'shape {value.shape}, expected ({self.params.size},)')
+                                   f'shape {np.shape(truth)}, expected ({self._size},)')
         if self._last_tick is not None and t_ns < self._last_tick:
             return []
         self._history.add(t_ns, value)
@@ -157,23 +173,51 @@ class SensorModel:
             raise MeasurementError(f'{name}: tick {format_time(t_ns)} is not after the last '
                                    f'output {format_time(self._last_tick)}')
         sample_t = t_ns - self._latency
-        faults = self.faults_at(t_ns)
-        y = self._gain * self._history.at(sample_t) + self._bias
-        if Fault.BIAS_STEP in faults:
-            y = y + self._bias_step
-        y = y + self._sigma * self._rng.standard_normal(self.params.size)
-        y = np.minimum(np.maximum(y, self._low), self._range)    # np.clip, without its wrapper
-        if self._any_q:
-            y = np.where(self._q_on, self._q * np.rint(y / self._q_div), y)
-        if Fault.STUCK in faults:
+        if self._any_fault:
+            faults = self.faults_at(t_ns)
+            step, stuck, dropout = (Fault.BIAS_STEP in faults, Fault.STUCK in faults,
+                                    Fault.DROPOUT in faults)
+        else:
+            faults, step, stuck, dropout = NO_FAULTS, False, False, False
+        truth = self._history.at(sample_t)
+        normals = self._draw()
+        gain, bias, bias_step, sigma = self._gain, self._bias, self._bias_step, self._sigma
+        low, high, q = self._low, self._range, self._q
+        y = []
+        for i in self._axes:            # steps 2-6, in the order an array implementation has
+            v = gain[i] * truth[i] + bias[i]
+            if step:
+                v = v + bias_step[i]
+            v = min(max(v + sigma[i] * normals[i], low[i]), high[i])
+            y.append(_quantise(v, q[i]) if q[i] > 0 else v)
+        y = tuple(y)
+        if stuck:
             if self._stuck_value is None:
                 self._stuck_value = y if self._last_value is None else self._last_value
-            y = self._stuck_value.copy()
+            y = self._stuck_value
         self._last_value = y
-        if Fault.DROPOUT in faults:
-            y = np.full(self.params.size, math.nan)
+        if dropout:
+            y = (math.nan,) * self._size
         changed = faults != self._faults
         self._faults = faults
         self._last_tick = t_ns
         self._history.forget_before(sample_t + self._period)
         return Measurement(t_ns, y, faults, changed)
+
+    def _draw(self) -> list[float]:
+        """The next tick's ``size`` standard normals (the n-th tick's are the n-th draw)."""
+        at = self._normal_at
+        if at + self._size > len(self._normals):
+            self._normals = self._rng.standard_normal(self._size * NOISE_BLOCK).tolist()
+            at = 0
+        self._normal_at = at + self._size
+        return self._normals[at:at + self._size]
+
+
+def _quantise(value: float, step: float) -> float:
+    """step * rint(value / step), half to even, as NumPy's (keeps the sign of a zero)."""
+    x = value / step
+    if not math.isfinite(x):
+        return step * x
+    r = round(x)
+    return step * r if r else step * math.copysign(0.0, x)
