@@ -1,11 +1,13 @@
-"""Lock-step benchmark: the closed ETS-VI loop against a bare rclpy chain, side by side.
+"""Lock-step benchmark: the closed ETS-VI loop on the three transports, side by side.
 
-    python benchmarks/lockstep.py [--duration 30] [--chain-seconds 5]
+    python benchmarks/lockstep.py [--duration 30] [--chain-seconds 5] [--repeat 3]
 
 Runs ros2_ws/config/systems/ets6.yaml (dynamics at 1 kHz, ADCS at 100 Hz, ACS at 10 Hz, all
-four sensors, the scenario) through apcs-launch, first with one process per node, then with
-every node composed in one process, and prints simulated seconds per wall second (the
-dynamics measures it from leaving t = 0 to the end). In the same run it measures a bare rclpy
+four sensors, the scenario) on each transport and prints simulated seconds per wall second:
+first the in-process engine (``apcs-launch --engine inprocess``: no rclpy, no DDS), without
+and with recording, with where its time goes per cycle and its floor (the cores' own compute:
+benchmarks/engine.py); then through apcs-launch with one process per node and with every node
+composed in one process (the dynamics measures the speed from leaving t = 0 to the end). In the same run it measures a bare rclpy
 ping chain of the same number of hops as one lock-step cycle (dynamics -> sensors ->
 controller -> dynamics: 3), one process per node and composed, and prints the ratio of the
 chain's cycle rate to the lock-step cycle rate (100 ADCS cycles per simulated second). It also
@@ -13,8 +15,8 @@ measures the contract floor (benchmarks/contract_floor.py): the loop's own messa
 processes or the same composition, with no computation; its cycle rate bounds what any
 implementation of the contract gets from rclpy and Fast DDS on the machine.
 
-Targets (issue 3): >= 10 x real time with one process per node, >= 50 x composed, a lock-step
-cycle no slower than 1.5 x the bare chain.
+Targets: in-process >= 300 x real time (>= 150 x recording every topic), composed >= 50 x;
+one process per node as close to the contract floor as it gets (loop / floor printed).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import contract_floor  # noqa: E402
+import engine  # noqa: E402
 import ping_chain  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -52,8 +55,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--duration', type=float, default=30.0, help='simulated seconds')
     parser.add_argument('--chain-seconds', type=float, default=5.0)
+    parser.add_argument('--repeat', type=int, default=3,
+                        help='in-process runs per figure (best kept)')
     args = parser.parse_args()
     os.environ['ROS_DOMAIN_ID'] = str(10 + os.getpid() % 10)
+    print('\n'.join(engine.report(args.duration, args.repeat)))
+    print()
     rows = []
     for compose in (False, True):
         speed = lockstep_speed(args.duration, compose)
@@ -69,7 +76,8 @@ def main() -> int:
     for layout, speed, cycles, chain, ratio, floor in rows:
         print(f'{layout:<24} {speed:>11.1f} {cycles:>9.0f} {chain:>12.0f} {ratio:>15.2f} '
               f'{floor:>8.0f} {floor / CYCLES_PER_SIM_SECOND:>10.1f} {cycles / floor:>15.2f}')
-    print('targets: >= 10 x real time per process, >= 50 x composed, ratio <= 1.5')
+    print('targets: >= 50 x composed; one process per node: lock-step/floor as close to 1 as '
+          'it gets')
     print('floor: the contract\'s messages with no computation (benchmarks/contract_floor.py)')
     return 0
 
