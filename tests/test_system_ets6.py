@@ -9,6 +9,8 @@ import os
 import re
 import signal
 import subprocess
+import threading
+import time
 
 import pytest
 
@@ -269,7 +271,16 @@ def test_replayed_sensor_streams_drive_a_fresh_adcs_to_the_original_commands(ref
     adcs = subprocess.Popen([str(BIN / 'apcs-launch'), str(SYSTEM), '--domain-id', domain,
                              '--only', 'adcs', '--record', str(tmp_path / 'bag')],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines = []
+    reader = threading.Thread(target=lambda: lines.extend(adcs.stdout), daemon=True)
+    reader.start()
     try:
+        # the replay's writers keep no history once it exits: start it once both listen
+        deadline = time.monotonic() + 60
+        while not (any('recording' in line for line in lines)
+                   and any('[adcs]' in line and 'started' in line for line in lines)):
+            assert time.monotonic() < deadline and adcs.poll() is None, ''.join(lines)
+            time.sleep(0.1)
         replay = subprocess.run(
             [str(BIN / 'apcs-replay'), str(reference_run.bag), '--topics', ','.join(INPUTS),
              '--rate', '4', '--no-clock'], env={**env, 'ROS_DOMAIN_ID': domain},
@@ -277,7 +288,9 @@ def test_replayed_sensor_streams_drive_a_fresh_adcs_to_the_original_commands(ref
         assert replay.returncode == 0, replay.stdout + replay.stderr
     finally:
         adcs.send_signal(signal.SIGINT)
-        output, _ = adcs.communicate(timeout=60)
+        adcs.wait(timeout=60)
+        reader.join(timeout=10)
+    output = ''.join(lines)
     original = read_raw(reference_run.bag)['/apcs/adcs/torque']
     replayed = read_raw(tmp_path / 'bag')['/apcs/adcs/torque']
     ticks = 800                      # 8 s at 100 Hz; the last tick may be missing in either
