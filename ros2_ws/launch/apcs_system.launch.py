@@ -3,7 +3,8 @@
     ros2 launch ros2_ws/launch/apcs_system.launch.py system:=ros2_ws/config/systems/ets6.yaml
 
 It reads the same system description as apcs-launch and starts one Node action per node, in
-the description's namespace, with use_sim_time true and the same parameters. Set the DDS
+the description's namespace, with use_sim_time true and the same parameters (the dynamics'
+input periods derived from their publishers, as apcs-launch does). Set the DDS
 environment yourself first (source scripts/env.sh: the loopback-only profile, a domain id).
 
 NOT TESTED HERE: this machine has no ros2 launch (the PyPI wheels do not include launch or
@@ -16,15 +17,18 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from apcs_bringup.launch import derive_input_periods
 from apcs_bringup.system import load_system
 
 
 def _nodes(context):
     system = load_system(LaunchConfiguration('system').perform(context))
+    derived = derive_input_periods(system, {})      # the dynamics' input periods, as apcs-launch
     actions = []
     for spec in system.nodes:
         parameters = [str(path) for path in spec.params_files]
-        parameters.append({'use_sim_time': True, **spec.parameters})
+        parameters.append({'use_sim_time': True, **spec.parameters,
+                           **derived.get(spec.name, {})})
         actions.append(Node(executable=spec.executable, name=spec.name,
                             namespace=system.namespace, parameters=parameters,
                             arguments=list(spec.args), output='screen'))

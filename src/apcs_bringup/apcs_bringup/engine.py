@@ -200,11 +200,14 @@ class Engine:
                 self._emit(core, core.start(self.now()))
             queue = self._queue
             subscribers = self._subscribers
+            now = self.now
+            emit = self._emit
             while dynamics.exit_code is None:
                 if queue:
                     topic, data = queue.popleft()
+                    wall = now()
                     for core, name in subscribers[topic]:
-                        self._emit(core, core.receive(name, data, self.now()))
+                        emit(core, core.receive(name, data, wall))
                         self.delivered += 1
                     continue
                 self._idle(polled, realtime)

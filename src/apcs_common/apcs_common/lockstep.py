@@ -142,9 +142,11 @@ class InputSchedule:
 
     def __init__(self, inputs: Sequence[RequiredInput]):
         self.inputs = {inp.topic: inp for inp in inputs}
+        self._all = tuple(self.inputs.values())
+        self._periods = tuple(inp.period for inp in self._all)
 
     def due(self, t_ns: int) -> list[RequiredInput]:
-        return [inp for inp in self.inputs.values() if t_ns % inp.period == 0]
+        return [inp for inp in self._all if t_ns % inp.period == 0]
 
     def offer(self, topic: str, stamp: int, message: Any, t_ns: int) -> str | None:
         """Store a message; returns a problem description if it breaks the rule."""
@@ -160,17 +162,22 @@ class InputSchedule:
 
     def missing(self, t_ns: int) -> list[RequiredInput]:
         """Due inputs whose message stamped t has not arrived (lost inputs are not waited for)."""
-        return [inp for inp in self.due(t_ns) if not inp.lost and t_ns not in inp.pending]
+        return [inp for inp in self._all if not t_ns % inp.period and not inp.lost
+                and t_ns not in inp.pending]
 
     def take(self, t_ns: int) -> dict[str, Any]:
         """The messages stamped t of the due inputs, removed from the store."""
         taken = {}
-        for inp in self.due(t_ns):
-            if t_ns in inp.pending:
-                taken[inp.topic] = inp.pending.pop(t_ns)
+        for inp in self._all:
+            if t_ns % inp.period:
+                continue
+            pending = inp.pending
+            if t_ns in pending:
+                taken[inp.topic] = pending.pop(t_ns)
             inp.waiting_since = None
-            for stamp in [s for s in inp.pending if s < t_ns]:
-                del inp.pending[stamp]
+            if pending:
+                for stamp in [s for s in pending if s < t_ns]:
+                    del pending[stamp]
         return taken
 
     def overdue(self, t_ns: int, now: float, timeout: float) -> list[RequiredInput]:
@@ -189,8 +196,9 @@ class InputSchedule:
 
     def next_due(self, t_ns: int) -> int:
         """The first time after t at which some required input is due (math.inf if none)."""
-        times = [(t_ns // inp.period + 1) * inp.period for inp in self.inputs.values()]
-        return min(times) if times else math.inf
+        if not self._periods:
+            return math.inf
+        return min((t_ns // period + 1) * period for period in self._periods)
 
 
 class SteppedPlant(Protocol):
@@ -281,6 +289,7 @@ class DynamicsGate:
         self._wall0: float | None = None           # start()
         self._wall_start: float | None = None      # when t = 0 was left
         self._periods = dict(config.output_periods)
+        self._output_periods = tuple(self._periods.items())
         self._namespace = config.namespace.rstrip('/')
 
     # -- entry points ----------------------------------------------------------------------
@@ -403,12 +412,12 @@ class DynamicsGate:
 
     def _publish(self, out: list) -> None:
         t = self.plant.t_ns
-        due = [name for name, period in self._periods.items() if t % period == 0]
+        due = [name for name, period in self._output_periods if not t % period]
         if due:
             out.extend(self.plant.outputs(due))
 
     def _next_output(self, t: int) -> int:
-        return min((t // period + 1) * period for period in self._periods.values())
+        return min((t // period + 1) * period for _, period in self._output_periods)
 
     def _behind(self, t: int, window: int, now: float) -> bool:
         """True while an observer lags more than ``window`` [ns] behind t."""

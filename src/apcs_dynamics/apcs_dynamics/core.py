@@ -161,12 +161,16 @@ class DynamicsCore(Core):
                                             'required command inputs (lock-step waits for '
                                             'them)', ''))
         periods = _numbers('input_periods', p(
-            'input_periods', [period for period, _ in DEFAULT_INPUTS.values()],
-            'period of each required input (apcs-launch derives them from the publishers)',
-            's'))
-        limits = _numbers('input_limits', p('input_limits', [limit for _, limit in
-                                                             DEFAULT_INPUTS.values()],
-                                            'largest |value| of each input', 'N m'))
+            'input_periods', [], 'period of each required input (apcs-launch derives them '
+            "from the publishers; empty: each topic's default, acs/torque 0.1, the others "
+            '0.01)', 's'))
+        limits = _numbers('input_limits', p(
+            'input_limits', [], "largest |value| of each input (empty: each topic's default, "
+            'acs/torque 10, adcs/torque 1, disturbance/torque 100)', 'N m'))
+        if not periods:
+            periods = tuple(DEFAULT_INPUTS.get(topic, (0.01, 0))[0] for topic in topics)
+        if not limits:
+            limits = tuple(DEFAULT_INPUTS.get(topic, (0, 1.0))[1] for topic in topics)
         timeout = _number('input_timeout', p('input_timeout', 5.0,
                                              'wall-clock wait for a due input', 's'))
         startup = _number('startup_timeout', p('startup_timeout', 60.0,
