@@ -102,7 +102,8 @@ def test_the_node_answers_each_tick_once_with_the_pure_controller_torque(ros):
 
     from apcs_acs.controller import AttitudeController
     from apcs_acs.params import load_params_file
-    from apcs_common.ros.convert import stamp_ns, time_msg, vector3_stamped
+    from apcs_common.ros.convert import time_msg, vector3_stamped
+    from apcs_common.wire import stamp_ns
     from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 
     node, executor = ros

@@ -32,7 +32,8 @@ from sensor_msgs.msg import JointState  # noqa: E402
 
 from apcs_adcs.controller import AdcsController  # noqa: E402
 from apcs_adcs.params import AdcsParams  # noqa: E402
-from apcs_common.ros.convert import joint_state, stamp_ns, vector3_stamped  # noqa: E402
+from apcs_common.ros.convert import joint_state, vector3_stamped  # noqa: E402
+from apcs_common.wire import stamp_ns  # noqa: E402
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS  # noqa: E402
 from launching import NodeProcess  # noqa: E402
 

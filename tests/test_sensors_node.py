@@ -28,7 +28,8 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 
-from apcs_common.ros.convert import joint_state, stamp_ns, time_msg, vector3_stamped  # noqa: E402
+from apcs_common.ros.convert import joint_state, time_msg, vector3_stamped  # noqa: E402
+from apcs_common.wire import stamp_ns  # noqa: E402
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS  # noqa: E402
 from apcs_sensors.kinds import DEG, KINDS  # noqa: E402
 from apcs_sensors.model import SensorModel  # noqa: E402

@@ -30,7 +30,6 @@ import struct
 from collections import namedtuple
 from collections.abc import Sequence
 
-import numpy as np
 
 NS_PER_S = 1_000_000_000
 ENCAPSULATION = b'\x00\x01\x00\x00'      # CDR little endian, options 0 (what rmw_fastrtps sends)
@@ -571,12 +570,6 @@ def time_ns(stamp) -> int:
 def stamp_ns(header) -> int:
     """Integer nanoseconds of a header's stamp."""
     return header.stamp.sec * NS_PER_S + header.stamp.nanosec
-
-
-def vector3_array(msg) -> np.ndarray:
-    """x, y, z of a Vector3Stamped as an array."""
-    v = msg.vector
-    return np.array([v.x, v.y, v.z])
 
 
 def joint_values(msg, field: str, names: Sequence[str]) -> tuple[float, ...]:

@@ -1,19 +1,15 @@
-"""Conversions between messages and NumPy / integer-nanosecond time."""
+"""rclpy messages from values and integer-nanosecond time (for tests and tools that publish
+rclpy messages; the nodes publish CDR bytes, ``apcs_common.wire``)."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
 from sensor_msgs.msg import JointState
 
 from ..lockstep import NS_PER_S
-from ..wire import joint_values, stamp_ns, time_ns, vector3_array  # noqa: F401 (re-exported)
-
-LEVELS = {'OK': DiagnosticStatus.OK, 'WARN': DiagnosticStatus.WARN,
-          'ERROR': DiagnosticStatus.ERROR, 'STALE': DiagnosticStatus.STALE}
 
 
 def time_msg(t_ns: int) -> Time:
@@ -40,19 +36,4 @@ def joint_state(t_ns: int, names: Sequence[str], position=None, velocity=None,
         msg.velocity = [float(v) for v in velocity]
     if effort is not None:
         msg.effort = [float(v) for v in effort]
-    return msg
-
-
-def diagnostic_array(t_ns: int, node_name: str, entries) -> DiagnosticArray:
-    """A DiagnosticArray of (level, name, message, {key: value}) entries."""
-    msg = DiagnosticArray()
-    msg.header.stamp = time_msg(t_ns)
-    for level, name, message, values in entries:
-        status = DiagnosticStatus()
-        status.level = LEVELS[level]
-        status.name = f'{node_name}: {name}'
-        status.message = message
-        status.hardware_id = node_name
-        status.values = [KeyValue(key=str(k), value=str(v)) for k, v in (values or {}).items()]
-        msg.status.append(status)
     return msg
