@@ -196,9 +196,12 @@ class InputSchedule:
 
     def next_due(self, t_ns: int) -> int:
         """The first time after t at which some required input is due (math.inf if none)."""
-        if not self._periods:
-            return math.inf
-        return min((t_ns // period + 1) * period for period in self._periods)
+        first = math.inf
+        for period in self._periods:
+            due = (t_ns // period + 1) * period
+            if due < first:
+                first = due
+        return first
 
 
 class SteppedPlant(Protocol):
@@ -290,6 +293,7 @@ class DynamicsGate:
         self._wall_start: float | None = None      # when t = 0 was left
         self._periods = dict(config.output_periods)
         self._output_periods = tuple(self._periods.items())
+        self._distinct_periods = tuple(sorted(set(self._periods.values())))
         self._namespace = config.namespace.rstrip('/')
 
     # -- entry points ----------------------------------------------------------------------
@@ -417,7 +421,11 @@ class DynamicsGate:
             out.extend(self.plant.outputs(due))
 
     def _next_output(self, t: int) -> int:
-        return min((t // period + 1) * period for _, period in self._output_periods)
+        periods = self._distinct_periods
+        if len(periods) == 1:
+            period = periods[0]
+            return (t // period + 1) * period
+        return min((t // period + 1) * period for period in periods)
 
     def _behind(self, t: int, window: int, now: float) -> bool:
         """True while an observer lags more than ``window`` [ns] behind t."""

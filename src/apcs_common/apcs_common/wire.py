@@ -225,9 +225,11 @@ def float64_multi_array(dims: Sequence[tuple[str, int, int]], data: Sequence[flo
                         data_offset: int = 0) -> bytes:
     """std_msgs/Float64MultiArray; ``dims`` (label, size, stride) of the layout (a tuple of
     tuples is encoded once and kept: a publisher's layout does not change)."""
-    key = (dims, data_offset) if isinstance(dims, tuple) and all(
-        isinstance(dim, tuple) for dim in dims) else None
-    out = _layouts.get(key) if key is not None else None
+    key = (dims, data_offset)
+    try:
+        out = _layouts.get(key)           # a tuple of tuples: hashable, kept
+    except TypeError:                     # lists: encoded each time
+        key = out = None
     if out is None:
         out = ENCAPSULATION + _U32.pack(len(dims))
         for label, size, stride in dims:
@@ -584,7 +586,7 @@ def joint_values(msg, field: str, names: Sequence[str]) -> tuple[float, ...]:
     if len(values) != len(joints):
         raise ValueError(f'{field} has {len(values)} values for {len(joints)} joint names')
     if tuple(joints) == tuple(names):            # the usual case: already in that order
-        return tuple(float(v) for v in values)
+        return tuple(map(float, values))
     by_name = dict(zip(joints, values))
     missing = [name for name in names if name not in by_name]
     if missing:

@@ -38,7 +38,8 @@ class Truth(NamedTuple):
 
 def rotation_vector_to_quaternion(theta) -> list[float]:
     """Quaternion x, y, z, w of a rotation vector (three floats: plain floats beat arrays)."""
-    x, y, z = (float(v) for v in theta)
+    x, y, z = theta
+    x, y, z = float(x), float(y), float(z)
     angle = math.sqrt(x * x + y * y + z * z)
     if angle < 1e-12:
         return [0.5 * x, 0.5 * y, 0.5 * z, 1.0]
@@ -155,7 +156,7 @@ class Simulator:
     def check_input(self, name: str, values, limit: float) -> tuple[float, ...]:
         """Validate an input: right size, finite, |value| <= limit. Returns it as floats."""
         try:
-            values = tuple(float(v) for v in values)
+            values = tuple(map(float, values))
         except (TypeError, ValueError):
             raise ModelError(f'{name}: {values!r} is not a sequence of numbers') from None
         size = self.input_size(name)
