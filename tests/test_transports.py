@@ -158,3 +158,16 @@ def test_an_input_without_publisher_times_out_at_once_in_the_engine(tmp_path):
     run = launch(system, '--duration', '1', '--engine', 'inprocess', timeout=30)
     assert run.returncode == 0, run.output               # held at zero to the end, as over DDS
     assert 'lost: holding its last valid value' in run.output
+
+
+def test_in_real_time_the_engine_paces_the_run_and_never_runs_ahead_of_the_wall_clock():
+    from apcs_bringup.engine import run_inprocess
+    from apcs_bringup.launch import derive_input_periods
+    from apcs_bringup.system import load_system
+    system = load_system(SYSTEMS['ets6'])
+    extra = derive_input_periods(system, {'dynamics': {
+        'end_time': 1.0, 'mode': 'realtime', 'realtime_factor': 4.0}})
+    result = run_inprocess(system, extra, log=None)
+    assert result.exit_code == 0, result.status
+    assert result.simulated_s == pytest.approx(1.0)
+    assert result.wall_s >= 1.0 / 4.0 - 0.01        # paced: never faster than 4 x real time
