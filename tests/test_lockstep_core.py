@@ -114,3 +114,10 @@ def test_bad_scenario_events_are_named(event, fragment):
     with pytest.raises(ConfigurationError) as info:
         parse_scenario({'apcs_scenario': 1, 'events': [event]}, 'scen.yaml')
     assert fragment in str(info.value) and 'scen.yaml' in str(info.value)
+
+
+def test_an_event_beyond_the_last_time_a_stamp_holds_is_refused_naming_it():
+    with pytest.raises(ConfigurationError, match=r'events\[0\]: start 1 s \+ duration 1e\+300 s'):
+        parse_scenario({'apcs_scenario': 1, 'events': [
+            {'kind': 'pulse', 'topic': 'disturbance/torque', 'start': 1.0, 'duration': 1e300,
+             'value': [1.0, 0.0, 0.0]}]}, 'scen.yaml')

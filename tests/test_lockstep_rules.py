@@ -209,6 +209,18 @@ def test_4_4_truth_and_clock_are_published_at_their_periods_after_integrating():
     assert plant.t_ns == 100 * MS
 
 
+def test_4_2_the_plant_names_a_non_finite_value_before_one_beyond_the_limit():
+    from apcs_dynamics.core import DynamicsCore
+    core = DynamicsCore(Parameters({'plant_file': str(REPO / 'ros2_ws/config/plants/apparatus1.yaml'),
+                                    'input_topics': ['acs/torque'], 'input_limits': [10.0]}))
+    core.start(0.0)
+    out = core.receive('acs/torque', wire.vector3_stamped(0, 'body', (20.0, math.nan, 0.0)),
+                       0.0)
+    assert 'value [20.0, nan, 0.0] is not finite' in statuses(out, 'ERROR')[0].message
+    out = core.receive('acs/torque', wire.vector3_stamped(100 * MS, 'body', (20.0, 0, 0)), 0.0)
+    assert 'exceeds the limit 10' in statuses(out, 'ERROR')[0].message
+
+
 def test_4_5_in_lockstep_the_dynamics_listens_to_its_required_inputs_only():
     from apcs_dynamics.core import DynamicsCore
     plant = str(REPO / 'ros2_ws/config/plants/apparatus1.yaml')

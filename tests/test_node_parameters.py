@@ -71,3 +71,11 @@ def test_a_source_returns_given_values_or_defaults_and_names_an_unknown_one():
     with pytest.raises(ParameterError, match="node x: unknown parameter 'stepp'; did you mean "
                                              "'step'\\?"):
         params.check_unknown()
+
+
+def test_command_line_values_read_numbers_as_rcl_does():
+    from apcs_common.params import command_line_value
+    assert command_line_value('1e-1') == 0.1            # PyYAML alone: the string '1e-1'
+    assert command_line_value('10') == 10 and command_line_value('0.5') == 0.5
+    assert command_line_value('[1e-1, 2]') == [0.1, 2]
+    assert command_line_value('zoh') == 'zoh' and command_line_value('true') is True

@@ -171,3 +171,47 @@ def test_in_real_time_the_engine_paces_the_run_and_never_runs_ahead_of_the_wall_
     assert result.exit_code == 0, result.status
     assert result.simulated_s == pytest.approx(1.0)
     assert result.wall_s >= 1.0 / 4.0 - 0.01        # paced: never faster than 4 x real time
+
+
+def test_an_empty_input_periods_means_derived_too(tmp_path):
+    run = launch(SYSTEMS['ets6'], '--duration', '0.5', '--engine', 'inprocess',
+                 '--set', 'acs.period=0.2', '--set', 'dynamics.input_periods=[]', timeout=60)
+    assert run.returncode == 0, run.output
+
+
+def test_a_topic_two_nodes_give_different_types_is_refused(tmp_path):
+    run = launch(SYSTEMS['ets6'], '--duration', '0.5', '--engine', 'inprocess',
+                 '--set', 'scenario.tick_topic=truth/apm', timeout=60)
+    assert run.returncode == 2, run.output
+    assert ("node 'scenario' takes /apcs/truth/apm as geometry_msgs/msg/Vector3Stamped, but "
+            "'dynamics' publishes sensor_msgs/msg/JointState on it") in run.output
+
+
+def test_a_core_that_publishes_a_topic_it_did_not_declare_is_stopped_naming_it():
+    from apcs_bringup.engine import Engine
+    from apcs_bringup.system import load_system
+    from apcs_common.errors import ConfigurationError
+    engine = Engine(load_system(SYSTEMS['ets6']), {'dynamics': {'end_time': 0.5}}, log=None)
+    scenario = engine.cores['scenario']
+    scenario.outputs = {'adcs/command': 'geometry_msgs/msg/Vector3Stamped'}   # one left out
+    engine._names[scenario] = {'adcs/command': '/apcs/adcs/command'}
+    with pytest.raises(ConfigurationError, match="node 'scenario' published on "
+                                                 "'disturbance/torque', which is not one of"):
+        engine.run()
+
+
+def test_ctrl_c_stops_the_engine_cleanly_with_the_bag_closed(tmp_path):
+    import os
+    import signal
+    import time
+    command = [str(REPO / '.venv/bin/apcs-launch'), str(SYSTEMS['ets6']), '--engine',
+               'inprocess', '--record', str(tmp_path / 'bag')]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               text=True, env={**os.environ, 'PYTHONUNBUFFERED': '1'})
+    time.sleep(3.0)                       # no --duration: it runs until interrupted
+    process.send_signal(signal.SIGINT)
+    output, _ = process.communicate(timeout=60)
+    assert process.returncode == 0, output
+    assert 'interrupted' in output and 'Traceback' not in output, output
+    assert (tmp_path / 'bag' / 'metadata.yaml').exists()
+    assert read_raw(tmp_path / 'bag')['/clock']

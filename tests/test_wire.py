@@ -120,6 +120,13 @@ def test_diagnostic_array_encoder_writes_the_bytes_dds_carries():
         assert wire.diagnostic_array(t, statuses) == cdr(msg)
 
 
+def test_decoders_read_a_bytearray_as_its_bytes():
+    for kind, data in ((Vector3Stamped, wire.vector3_stamped(5, 'beam', (1, 2, 3))),
+                       (JointState, wire.joint_state(5, ('a',), (1.0,), frame_id='apm')),
+                       (Clock, wire.clock(5))):
+        assert wire.decode(kind, bytearray(data)) == wire.decode(kind, data)
+
+
 def test_decoders_read_what_rclpy_serialises_field_for_field():
     for rng, t, frame, v in random_cases(2):
         header = (t // NS, t % NS)

@@ -159,6 +159,7 @@ class Engine:
                 self._subscribers.setdefault(absolute(topic, namespace), []).append((core, topic))
         self._names = {core: {topic: absolute(topic, namespace) for topic in core.outputs}
                        for core in self.cores.values()}
+        self._check_types(namespace)
         self._queue: deque = deque()
         self.delivered = 0
         self._offset = 0.0            # virtual wall clock = real + offset
@@ -167,6 +168,21 @@ class Engine:
         self._latest_clock = 0
         if record is not None:
             self._open_bag(Path(record), storage, writer)
+
+    def _check_types(self, namespace: str) -> None:
+        """A topic has one message type: a subscriber whose input type is not its
+        publisher's would read one type's bytes as another's (over DDS they do not match)."""
+        published = {}
+        for name, core in self.cores.items():
+            for topic, kind in core.outputs.items():
+                published[absolute(topic, namespace)] = (name, kind)
+        for name, core in self.cores.items():
+            for topic, kind in core.inputs.items():
+                found = published.get(absolute(topic, namespace))
+                if found is not None and found[1] != kind:
+                    raise ConfigurationError(
+                        f'{self.system.path}: node {name!r} takes {absolute(topic, namespace)} '
+                        f'as {kind}, but {found[0]!r} publishes {found[1]} on it')
 
     def _open_bag(self, path: Path, storage: str, writer: str) -> None:
         from apcs_bags.bag import BagWriter
@@ -251,7 +267,12 @@ class Engine:
     def _emit(self, core: Core, items) -> None:
         for item in items:
             if type(item) is tuple:
-                topic = self._names[core][item[0]]
+                topic = self._names[core].get(item[0])
+                if topic is None:
+                    raise ConfigurationError(
+                        f'node {core.name!r} published on {item[0]!r}, which is not one of its '
+                        f'outputs {sorted(core.outputs)} (a core names every topic it '
+                        'publishes in outputs)')
                 data = item[1]
                 if topic in self._subscribers:
                     self._queue.append((topic, data))

@@ -117,7 +117,7 @@ def derive_input_periods(system: System, extra: dict[str, dict]) -> dict[str, di
         return extra
     values = dynamics_parameters(system, extra)
     topics = values.get('input_topics', list(DEFAULT_INPUTS))
-    stated = values.get('input_periods')
+    stated = values.get('input_periods') or None        # empty: each topic's default
     if (isinstance(topics, str) or not isinstance(topics, (list, tuple))
             or (stated is not None and (not isinstance(stated, (list, tuple))
                                         or len(stated) != len(topics)))):
@@ -126,7 +126,12 @@ def derive_input_periods(system: System, extra: dict[str, dict]) -> dict[str, di
     for spec in system.nodes:
         if spec.name == 'dynamics' or core_path(spec) is None:
             continue
-        core = build_core(system, spec, extra.get(spec.name), check_unknown=False)
+        try:
+            core = build_core(system, spec, extra.get(spec.name), check_unknown=False)
+        except ConfigurationError:
+            # its core cannot be built here (a node run elsewhere, or a parameter its own
+            # node will refuse, naming it): its period is not known, the stated one stands
+            continue
         for topic, period in core.output_periods.items():
             publishers[absolute(topic, system.namespace)] = (spec.name, period)
     periods = []
@@ -155,10 +160,13 @@ def derive_input_periods(system: System, extra: dict[str, dict]) -> dict[str, di
     return extra
 
 
-def with_recorder(system: System, output: Path, storage: str,
-                  extra: dict[str, dict] | None = None) -> System:
-    """The system with a recorder node writing to ``output`` (``extra``: the ``--set``
-    values, which the recorder's pairing of truth/modes with /clock takes into account)."""
+def headerless_every(system: System, extra: dict[str, dict] | None = None) -> int:
+    """truth.modes_period / clock_period: a recording pairs truth/modes (no header) with the
+    /clock published with it, which needs a whole multiple.
+
+    Raises:
+        ConfigurationError: naming the two periods.
+    """
     dynamics = dynamics_parameters(system, extra)
     try:
         ratio = float(dynamics.get('truth.modes_period', 0.01)) / float(
@@ -168,9 +176,16 @@ def with_recorder(system: System, output: Path, storage: str,
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise ConfigurationError(f'truth.modes_period / clock_period = {ratio:g}: the recorder '
                                  'pairs truth/modes with /clock and needs a whole multiple')
+    return int(round(ratio))
+
+
+def with_recorder(system: System, output: Path, storage: str,
+                  extra: dict[str, dict] | None = None) -> System:
+    """The system with a recorder node writing to ``output`` (``extra``: the ``--set``
+    values, which the recorder's pairing of truth/modes with /clock takes into account)."""
     recorder = NodeSpec('recorder', 'apcs-record', 'apcs_bags.ros.recorder_node:RecorderNode',
                         (), {'output': str(output), 'storage': storage,
-                             'headerless_every': int(round(ratio))})
+                             'headerless_every': headerless_every(system, extra)})
     nodes = []
     for spec in system.nodes:
         if spec.name == 'dynamics':   # the run does not start before the recorder listens
@@ -335,9 +350,22 @@ def run_engine(system: System, duration: float | None, realtime: bool,
         dynamics['end_time'] = float(duration)
     if realtime:
         dynamics['mode'] = 'realtime'
+    if record is not None:
+        headerless_every(system, extra)
     print(f'[apcs-launch] {system.name}: {len(system.nodes)} nodes in process (no DDS)',
           flush=True)
-    result = run_inprocess(system, extra, record, storage)
+
+    def on_sigterm(number, _frame):
+        raise KeyboardInterrupt
+    previous = signal.signal(signal.SIGTERM, on_sigterm)
+    try:
+        result = run_inprocess(system, extra, record, storage)
+    except KeyboardInterrupt:              # Ctrl-C or SIGTERM: the engine closed the bag
+        print('[apcs-launch] interrupted: the run stopped' + (
+            f'; {record} closed' if record is not None else ''), flush=True)
+        return 0
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     if result.bag is not None:
         counts = ', '.join(f'{t} {n}' for t, n in sorted(result.counts.items()))
         print(f'[apcs-launch] closed {result.bag}: {counts}', flush=True)

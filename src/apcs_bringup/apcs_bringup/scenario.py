@@ -35,6 +35,7 @@ from apcs_common.lockstep import NS_PER_S
 TOPICS = {'disturbance/torque': (3, ('N m',)), 'adcs/command': (2, ('rad', 'deg'))}
 FRAMES = {'disturbance/torque': 'body', 'adcs/command': 'beam'}   # published in this order
 VECTOR3 = 'geometry_msgs/msg/Vector3Stamped'
+MAX_TIME_S = 2**31 - 1       # builtin_interfaces/Time holds int32 seconds
 KINDS = ('step', 'pulse', 'chirp')
 
 
@@ -144,6 +145,9 @@ def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:
         start = _number(raw.get('start'), fail, f'{where}.start', minimum=0.0)
         duration = math.inf if kind == 'step' else _number(raw.get('duration'), fail,
                                                            f'{where}.duration', positive=True)
+        if start + (0.0 if duration == math.inf else duration) > MAX_TIME_S:
+            raise fail(where, f'start {start:g} s + duration {duration:g} s is beyond '
+                       f'{MAX_TIME_S} s, the last time a stamp holds (int32 seconds)')
         f0 = f1 = 0.0
         if kind == 'chirp':
             f0 = _number(raw.get('f0'), fail, f'{where}.f0', minimum=0.0)

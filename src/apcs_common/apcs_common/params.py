@@ -116,11 +116,26 @@ def resolve(node_name: str, namespace: str, params_files: Iterable[str | Path] =
 
 
 def command_line_value(text: str) -> Any:
-    """A ``-p name:=value`` text as ROS 2 reads it (YAML)."""
+    """A ``-p name:=value`` text as ROS 2 reads it: YAML, where a plain scalar that reads as
+    an integer or a float is one (rcl takes ``1e-1`` as 0.1, PyYAML as a string)."""
     try:
-        return yaml.safe_load(text)
+        value = yaml.safe_load(text)
     except yaml.YAMLError:
         return text
+    if isinstance(value, str):
+        return _number_or_text(value)
+    if isinstance(value, list):
+        return [_number_or_text(v) if isinstance(v, str) else v for v in value]
+    return value
+
+
+def _number_or_text(text: str) -> Any:
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
 
 
 def plain(value: Any) -> Any:

@@ -417,6 +417,8 @@ def _fixed_decoder(read, count: int, build):
     frames = _frame_names
 
     def decode_fast(data: bytes):
+        if type(data) is not bytes:
+            data = bytes(data)
         n = len(data)
         if data[:2] == _LE and n >= 16:
             sec, nanosec, size = head(data, 4)
@@ -446,6 +448,8 @@ _joint_layouts: dict[int, _JointLayout] = {}     # by payload size
 
 
 def _fast_joint_state(data: bytes, slow):
+    if type(data) is not bytes:
+        data = bytes(data)
     n = len(data)
     layout = _joint_layouts.get(n)
     if layout is not None and data[:2] == _LE and data.startswith(layout.prefix, 12):

@@ -165,6 +165,7 @@ class Simulator:
         for value in values:
             if not math.isfinite(value):
                 raise ModelError(f'{name}: value {list(values)} is not finite')
+        for value in values:
             if abs(value) > limit:
                 raise ModelError(f'{name}: value {list(values)} exceeds the limit {limit:g}')
         return values

@@ -88,8 +88,8 @@ class SensorsCore(Core):
         try:
             view = self._decoders[topic](data)
         except wire.WireError as exc:
-            text = f'{topic}: message dropped: {exc}'
-            return [Diagnostic(self._t_ns, 'ERROR', topic, text)]
+            name = topic if topic.startswith('/') else f'{self.namespace.rstrip("/")}/{topic}'
+            return [Diagnostic(self._t_ns, 'ERROR', topic, f'{name}: message dropped: {exc}')]
         t_ns = wire.stamp_ns(view.header)
         self._t_ns = max(self._t_ns, t_ns)
         out = []

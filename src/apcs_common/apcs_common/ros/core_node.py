@@ -101,7 +101,12 @@ class CoreNode(BusNode):
                 log_at(self.get_logger(), item.level, item.text)
 
     def publish(self, topic: str, data: bytes) -> None:
-        self._pubs[topic].publish(data)
+        publisher = self._pubs.get(topic)
+        if publisher is None:
+            self.get_logger().error(f'the core published on {topic!r}, which is not one of its '
+                                    f'outputs {sorted(self._pubs)}; dropped')
+            return
+        publisher.publish(data)
 
 
 def main_of(node_class: type[CoreNode]):
