@@ -107,6 +107,12 @@ print("loaded:", loaded)
     assert (tmp_path / 'bag' / 'metadata.yaml').exists()
 
 
+def inprocess(*args: str, duration: str = '1'):
+    """apcs-launch of the default system on the in-process engine."""
+    return launch(SYSTEMS['ets6'], '--duration', duration, '--engine', 'inprocess', *args,
+                  timeout=60)
+
+
 def user_node(tmp_path):
     script = tmp_path / 'my_controller.py'
     script.write_text('import rclpy\n')
@@ -127,8 +133,7 @@ def test_a_node_without_a_pure_core_is_refused_naming_it_and_what_runs_it(tmp_pa
 
 
 def test_a_stated_input_period_that_disagrees_with_its_publisher_is_refused(tmp_path):
-    run = launch(SYSTEMS['ets6'], '--duration', '1', '--engine', 'inprocess',
-                 '--set', 'dynamics.input_periods=[0.05, 0.01, 0.01]', timeout=60)
+    run = inprocess('--set', 'dynamics.input_periods=[0.05, 0.01, 0.01]')
     assert run.returncode == 2, run.output
     assert ("input_periods gives acs/torque a period of 0.05 s, but acs publishes it every "
             "0.1 s") in run.output
@@ -137,8 +142,7 @@ def test_a_stated_input_period_that_disagrees_with_its_publisher_is_refused(tmp_
 
 
 def test_an_unknown_parameter_is_refused_with_the_closest_name(tmp_path):
-    run = launch(SYSTEMS['ets6'], '--duration', '1', '--engine', 'inprocess',
-                 '--set', 'dynamics.stepp=0.001', timeout=60)
+    run = inprocess('--set', 'dynamics.stepp=0.001')
     assert run.returncode == 2, run.output
     assert "unknown parameter 'stepp'; did you mean 'step'?" in run.output
 
@@ -174,14 +178,12 @@ def test_in_real_time_the_engine_paces_the_run_and_never_runs_ahead_of_the_wall_
 
 
 def test_an_empty_input_periods_means_derived_too(tmp_path):
-    run = launch(SYSTEMS['ets6'], '--duration', '0.5', '--engine', 'inprocess',
-                 '--set', 'acs.period=0.2', '--set', 'dynamics.input_periods=[]', timeout=60)
+    run = inprocess('--set', 'acs.period=0.2', '--set', 'dynamics.input_periods=[]')
     assert run.returncode == 0, run.output
 
 
 def test_a_topic_two_nodes_give_different_types_is_refused(tmp_path):
-    run = launch(SYSTEMS['ets6'], '--duration', '0.5', '--engine', 'inprocess',
-                 '--set', 'scenario.tick_topic=truth/apm', timeout=60)
+    run = inprocess('--set', 'scenario.tick_topic=truth/apm')
     assert run.returncode == 2, run.output
     assert ("node 'scenario' takes /apcs/truth/apm as geometry_msgs/msg/Vector3Stamped, but "
             "'dynamics' publishes sensor_msgs/msg/JointState on it") in run.output
