@@ -129,7 +129,7 @@ TABLE3_ONE_AT_A_TIME = (
 )
 
 
-def _axis_modes(sub: Mapping) -> list[tuple[int, np.ndarray, np.ndarray]]:
+def axis_modes(sub: Mapping) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """(boom mode, drive axis, displacement direction) per drive axis of a subreflector
     mapping: the mode whose tip rotation about the axis is largest."""
     rotation = np.array(sub['boom']['tip_rotation']['value'], dtype=float)
@@ -152,7 +152,7 @@ def boom_variant(data: Mapping, case: BoomCase) -> dict:
     boom = sub['boom']
     rotation = np.array(boom['tip_rotation']['value'], dtype=float)
     translation = np.array(boom['tip_translation']['value'], dtype=float)
-    for mode, a, d in _axis_modes(sub):
+    for mode, a, d in axis_modes(sub):
         rotation[:, mode] += (case.slope - a @ rotation[:, mode]) * a
         translation[:, mode] += (case.displacement - d @ translation[:, mode]) * d
     boom['tip_rotation']['value'] = rotation.tolist()

@@ -24,6 +24,7 @@ as one recorded over DDS.
 from __future__ import annotations
 
 import importlib
+import math
 import struct
 import time
 from collections import deque
@@ -45,6 +46,10 @@ LEVEL_NAMES = {'OK': 'INFO', 'WARN': 'WARN', 'ERROR': 'ERROR'}
 CLOCK = '/clock'
 JUMP_S = 1e-6          # beyond a deadline, so that a timeout (strictly longer) has expired
 _STAMP = struct.Struct('<iI')     # builtin_interfaces/Time after the 4-byte CDR header
+
+
+class RunTimeout(ApcsError, TimeoutError):
+    """A run that took longer than its wall-clock limit."""
 
 
 def core_path(spec: NodeSpec) -> str | None:
@@ -134,13 +139,17 @@ class Engine:
         storage: 'mcap' or 'sqlite3'.
         writer: 'process' (a child process writes the bag) or 'inline'.
         log: ``log(node, level, text)`` for the nodes' log lines; None: silent.
+        tap: ``tap(topic, cdr_bytes)`` for every message published (absolute topic), e.g. to
+            compute figures from a run without recording it.
     """
 
     def __init__(self, system: System, overrides: Mapping[str, Mapping[str, Any]] | None = None,
                  record: str | Path | None = None, storage: str = 'mcap',
                  writer: str = 'process',
-                 log: Callable[[str, str, str], None] | None = print_log):
+                 log: Callable[[str, str, str], None] | None = print_log,
+                 tap: Callable[[str, bytes], None] | None = None):
         overrides = overrides or {}
+        self.tap = tap
         names = {spec.name for spec in system.nodes}
         if 'dynamics' not in names:
             raise ConfigurationError(f'{system.path}: no node named dynamics; the run needs '
@@ -205,8 +214,12 @@ class Engine:
     def now(self) -> float:
         return time.monotonic() + self._offset
 
-    def run(self) -> Result:
-        """Run until the dynamics ends (end_time reached, or stopped by its rule)."""
+    def run(self, wall_limit: float | None = None) -> Result:
+        """Run until the dynamics ends (end_time reached, or stopped by its rule).
+
+        Raises:
+            RunTimeout: the run took longer than ``wall_limit`` wall seconds.
+        """
         dynamics = self.dynamics
         realtime = getattr(dynamics, 'mode', 'lockstep') == 'realtime'
         polled = [core for core in self.cores.values() if core.poll_period is not None]
@@ -218,7 +231,13 @@ class Engine:
             subscribers = self._subscribers
             now = self.now
             emit = self._emit
+            limit = math.inf if wall_limit is None else start + wall_limit
+            count = 0
             while dynamics.exit_code is None:
+                count += 1
+                if not count & 0xFFF and time.monotonic() > limit:
+                    raise RunTimeout(f'the run took longer than {wall_limit:g} s (wall) at '
+                                     f't = {getattr(dynamics, "t_ns", 0) * 1e-9:g} s')
                 if queue:
                     topic, data = queue.popleft()
                     wall = now()
@@ -276,6 +295,8 @@ class Engine:
                 data = item[1]
                 if topic in self._subscribers:
                     self._queue.append((topic, data))
+                if self.tap is not None:
+                    self.tap(topic, data)
                 if self._bag is not None:
                     self._record(topic, data)
             elif isinstance(item, Diagnostic):
@@ -311,6 +332,8 @@ class Engine:
 def run_inprocess(system: System, overrides: Mapping[str, Mapping[str, Any]] | None = None,
                   record: str | Path | None = None, storage: str = 'mcap',
                   writer: str = 'process',
-                  log: Callable[[str, str, str], None] | None = print_log) -> Result:
+                  log: Callable[[str, str, str], None] | None = print_log,
+                  tap: Callable[[str, bytes], None] | None = None,
+                  wall_limit: float | None = None) -> Result:
     """Build the engine of a system and run it (see :class:`Engine`)."""
-    return Engine(system, overrides, record, storage, writer, log).run()
+    return Engine(system, overrides, record, storage, writer, log, tap).run(wall_limit)
