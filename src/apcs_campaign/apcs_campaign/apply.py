@@ -61,6 +61,11 @@ RANGES = {
 }
 
 
+def _is_boom(steps: list) -> bool:
+    """plant.boom.<zeta|slope|displacement>: one of the Table 3 trio."""
+    return steps[:2] == ['plant', 'boom'] and len(steps) == 3 and steps[2] in BOOM
+
+
 def tokens(path: str) -> list[str | int]:
     out: list[str | int] = []
     for key, index in TOKEN.findall(path):
@@ -175,7 +180,7 @@ def nominal(campaign: Campaign, found: Base) -> dict[str, Any]:
         steps = tokens(parameter.path)
         head = steps[0]
         if head == 'plant':
-            if steps[1:2] == ['boom'] and len(steps) == 3 and steps[2] in BOOM:
+            if _is_boom(steps):
                 out[parameter.name] = _boom_nominal(found.plant, steps[2], where)
                 continue
             parent, key = _walk(found.plant, steps[1:], where)
@@ -238,7 +243,8 @@ def check_ranges(campaign: Campaign, nominal_values: Mapping[str, Any]) -> None:
                 candidates.append(_numeric(nominal_value, where) * _numeric(draw, where))
             else:
                 value = _numeric(draw, where)
-                in_file = tokens(parameter.path)[0] in ('plant', 'scenario')
+                steps = tokens(parameter.path)
+                in_file = steps[0] in ('plant', 'scenario') and not _is_boom(steps)
                 if in_file and np.ndim(nominal_value) and not np.ndim(value) \
                         and dist.kind != 'list':
                     raise CampaignError(f'{where}: an absolute {dist.kind} draw is one number, '
@@ -281,7 +287,7 @@ def configure(campaign: Campaign, found: Base, nominal_values: Mapping[str, Any]
         steps = tokens(parameter.path)
         where = f'{parameter.where}.path'
         if steps[0] == 'plant':
-            if steps[1:2] == ['boom'] and len(steps) == 3 and steps[2] in BOOM:
+            if _is_boom(steps):
                 _set_boom(plant, steps[2], value)
             else:
                 parent, key = _walk(plant, steps[1:], where)

@@ -130,7 +130,8 @@ def _series(messages: list[bytes], width: int):
     rows = []
     for data in messages:
         view = decode(data)
-        rows.append((wire.stamp_ns(view.header) * 1e-9, view.vector.x, view.vector.y,
+        stamp = view.header.stamp           # seconds as apcs_bags.pointing.load_series has them
+        rows.append((stamp.sec + stamp.nanosec * 1e-9, view.vector.x, view.vector.y,
                      view.vector.z))
     array = np.array(rows, dtype=float).reshape(-1, 4)
     return Series(array[:, 0], array[:, 1:1 + width])
