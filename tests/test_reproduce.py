@@ -157,3 +157,13 @@ def test_stiff_reflector_deviation_falls_as_one_over_rigidity(fig11_claims):
 def test_distributed_run_reflector_deviation_matches_the_offline_loop(fig11_claims):
     values = fig11_claims['fig11.distributed'].values
     assert values['distributed_deg'] == pytest.approx(values['offline_deg'], rel=0.2)
+
+
+def test_the_table3_campaign_row_keeps_the_margin_and_orders_its_percentiles(tmp_path):
+    from apcs_reproduce import table3_campaign
+    claim, = table3_campaign.run(tmp_path, samples=40)
+    change = claim.values['change_db']
+    assert change['min'] <= change['P50'] <= change['P95'] <= change['P99.73'] <= change['max']
+    assert claim.values['runs'] == 40 and claim.agrees
+    assert claim.values['margin_db']['min'] >= 6.0
+    assert (tmp_path / 'table3_campaign' / 'results.parquet').exists()

@@ -12,6 +12,7 @@
   <exec_depend>apcs_adcs</exec_depend>
   <exec_depend>apcs_bags</exec_depend>
   <exec_depend>apcs_bringup</exec_depend>
+  <exec_depend>apcs_campaign</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

@@ -36,6 +36,7 @@ LINEAR = {
     'boom_margin_db': 'smallest margin over the drive axes at the boom resonance [dB]',
 }
 METRICS = {**TIME_DOMAIN, **LINEAR}
+LOWER_IS_WORSE = frozenset({'boom_margin_db'})     # a margin: its bad tail is the low one
 
 
 def time_domain(series: Mapping[str, Series], modes: Series | None,

@@ -2,7 +2,9 @@
 probability of meeting the budget, which parameters drive it (report.md, report.json, PNGs).
 
 - Percentiles P50, P95 and P99.73 (the 3-sigma point) by linear interpolation between order
-  statistics (``numpy.percentile``), over the runs that finished with a value.
+  statistics (``numpy.percentile``), over the runs that finished with a value; for a metric
+  whose low values are the bad ones (a margin) they are taken on the low tail (P95 is then
+  the value 95 % of the runs stay above).
 - The probability of meeting a budget is the fraction of runs at or below it, with its
   Clopper-Pearson (exact binomial) 95 % confidence interval (``scipy.stats.beta``). A failed
   run counts as not meeting any budget.
@@ -20,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from .metrics import METRICS
+from .metrics import LOWER_IS_WORSE, METRICS
 from .run import Prepared
 
 PERCENTILES = (50.0, 95.0, 99.73)
@@ -61,12 +63,14 @@ def summarise(prepared: Prepared, rows: list[dict]) -> dict:
         values = _values(rows, name)
         have = values[~np.isnan(values)]
         entry: dict = {'description': METRICS[name], 'count': int(have.size)}
+        lower = name in LOWER_IS_WORSE
+        entry['bad_tail'] = 'low' if lower else 'high'
         if have.size:
-            entry.update({f'P{p:g}': float(np.percentile(have, p)) for p in PERCENTILES})
+            entry.update({f'P{p:g}': float(np.percentile(have, 100.0 - p if lower else p))
+                          for p in PERCENTILES})
             entry.update(min=float(have.min()), max=float(have.max()),
                          mean=float(have.mean()))
-            worst = int(np.nanargmax(values)) if name != 'boom_margin_db' else int(
-                np.nanargmin(values))
+            worst = int(np.nanargmin(values)) if lower else int(np.nanargmax(values))
             entry['worst'] = {'run': rows[worst]['run'], 'value': float(values[worst]),
                               'parameters': {p: rows[worst].get(p)
                                              for p in campaign.parameter_names}}
@@ -79,16 +83,22 @@ def summarise(prepared: Prepared, rows: list[dict]) -> dict:
                     rho = stats.spearmanr(draws[keep], values[keep]).statistic
                     entry['sensitivity'][p] = float(rho)
             entry['p95_convergence'] = [
-                [n, float(np.percentile(values[:n][~np.isnan(values[:n])], 95))]
+                [n, float(np.percentile(values[:n][~np.isnan(values[:n])], 5 if lower else 95))]
                 for n in _counts(len(values)) if (~np.isnan(values[:n])).any()]
         budget = campaign.budgets.get(name)
         if budget is not None:
-            met = int(np.sum(values <= budget))          # NaN (a failed run) does not meet it
+            met = sum(budget.met(row.get(name)) for row in rows)   # a failed run does not
             low, high = clopper_pearson(met, len(rows))
-            entry['budget'] = budget
+            entry['budget'] = budget.bound
+            entry['budget_is'] = 'min' if budget.lower else 'max'
             entry['meets_budget'] = {'runs': met, 'of': len(rows),
                                      'probability': met / len(rows) if rows else math.nan,
                                      'confidence': CONFIDENCE, 'interval': [low, high]}
+        if name in campaign.references and have.size:
+            entry['references'] = {
+                label: {'value': value, 'runs_above': int(np.sum(have > value)),
+                        'percentile': float(100.0 * np.mean(have <= value))}
+                for label, value in campaign.references[name].items()}
         summary['metrics'][name] = entry
     return summary
 
@@ -124,7 +134,9 @@ def markdown(summary: dict, extra: str = '') -> str:
         lines += ['Failed runs (first 20):', '']
         lines += [f'- run {f["run"]}: {f["status"]}' for f in summary['failures']]
         lines.append('')
-    lines += ['| metric | P50 | P95 | P99.73 | worst | budget | runs meeting it (95 % CI) |',
+    lines += ['P95 and P99.73 are taken on the bad tail: the high one, or the low one for a '
+              'margin (marked "low").', '',
+              '| metric | P50 | P95 | P99.73 | worst | budget | runs meeting it (95 % CI) |',
               '| --- | --- | --- | --- | --- | --- | --- |']
     for name, m in summary['metrics'].items():
         unit = _unit(name)
@@ -133,10 +145,21 @@ def markdown(summary: dict, extra: str = '') -> str:
                   f'{_fmt(meets["interval"][0] * 100)}-{_fmt(meets["interval"][1] * 100)} %)'
                   if meets else '')
         worst = m.get('worst', {})
-        lines.append(f'| {name} | {_fmt(m.get("P50"), unit)} | {_fmt(m.get("P95"), unit)} | '
+        bound = '' if m.get('budget') is None else (
+            ('>= ' if m.get('budget_is') == 'min' else '<= ') + _fmt(m['budget'], unit))
+        label = f'{name} (low)' if m.get('bad_tail') == 'low' else name
+        lines.append(f'| {label} | {_fmt(m.get("P50"), unit)} | {_fmt(m.get("P95"), unit)} | '
                      f'{_fmt(m.get("P99.73"), unit)} | {_fmt(worst.get("value"), unit)} '
-                     f'(run {worst.get("run", "n/a")}) | {_fmt(m.get("budget"), unit)} | '
-                     f'{budget} |')
+                     f'(run {worst.get("run", "n/a")}) | {bound} | {budget} |')
+    references = [(name, m['references']) for name, m in summary['metrics'].items()
+                  if m.get('references')]
+    if references:
+        lines += ['', 'Against reference values:', '']
+        for name, refs in references:
+            for label, r in refs.items():
+                lines.append(f'- {name}, {label} {_fmt(r["value"], _unit(name))}: at the '
+                             f'{_fmt(r["percentile"])}th percentile of the runs; '
+                             f'{r["runs_above"]} runs above it')
     lines += ['', 'Worst cases (the draws of relative parameters are factors on the nominal '
               'value):', '']
     for name, m in summary['metrics'].items():

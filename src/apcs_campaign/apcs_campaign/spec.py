@@ -68,6 +68,22 @@ class Distribution:
 
 
 @dataclass(frozen=True)
+class Budget:
+    """A metric's budget: the largest value allowed, or with ``lower`` the smallest."""
+
+    bound: float
+    lower: bool = False
+
+    def met(self, value) -> bool:
+        if value is None or not isinstance(value, (int, float)) or math.isnan(value):
+            return False
+        return value >= self.bound if self.lower else value <= self.bound
+
+    def __str__(self) -> str:
+        return f'>= {self.bound:g}' if self.lower else f'<= {self.bound:g}'
+
+
+@dataclass(frozen=True)
 class Parameter:
     name: str                     # the column of the results table
     path: str                     # plant.<...>, scenario.<...> or <node>.<parameter>
@@ -87,7 +103,8 @@ class Campaign:
     plan: str
     parameters: tuple[Parameter, ...]
     metrics: tuple[str, ...]
-    budgets: dict[str, float]
+    budgets: dict[str, 'Budget']
+    references: dict[str, dict[str, float]] = field(default_factory=dict)  # metric -> label: x
     fixed: dict[str, dict[str, Any]] = field(default_factory=dict)   # node -> {param: value}
     noise_seeds: bool = True      # each run its own sensor noise (seeds from the run's seed)
     engine: str = 'inprocess'
@@ -139,8 +156,8 @@ def parse_campaign(data, path: str | Path = '<memory>') -> Campaign:
     if not isinstance(data, dict):
         raise _fail(path, '(top level)', 'expected a mapping')
     known = {'apcs_campaign', 'name', 'description', 'system', 'duration', 'samples', 'seed',
-             'plan', 'parameters', 'metrics', 'budgets', 'set', 'noise_seeds', 'engine',
-             'run_timeout', 'keep_bags'}
+             'plan', 'parameters', 'metrics', 'budgets', 'references', 'set', 'noise_seeds',
+             'engine', 'run_timeout', 'keep_bags'}
     unknown = sorted(set(data) - known)
     if unknown:
         raise _fail(path, '(top level)', f'unexpected key(s) {unknown}; expected some of '
@@ -189,11 +206,29 @@ def parse_campaign(data, path: str | Path = '<memory>') -> Campaign:
     budgets = data.get('budgets', {})
     if not isinstance(budgets, dict):
         raise _fail(path, 'budgets', f'got {budgets!r}, expected metric: largest value')
-    merged = {k: v for k, v in DEFAULT_BUDGETS.items() if k in metrics}
+    merged = {k: Budget(v) for k, v in DEFAULT_BUDGETS.items() if k in metrics}
     for metric, value in budgets.items():
         if metric not in metrics:
             raise _fail(path, f'budgets.{metric}', f'not one of the metrics {metrics}')
-        merged[metric] = _number(path, f'budgets.{metric}', value)
+        if isinstance(value, dict):
+            if len(value) != 1 or next(iter(value)) not in ('min', 'max'):
+                raise _fail(path, f'budgets.{metric}', f'got {value!r}, expected a number '
+                            '(the largest value), {max: x} or {min: x}')
+            (side, bound), = value.items()
+            merged[metric] = Budget(_number(path, f'budgets.{metric}.{side}', bound),
+                                    side == 'min')
+        else:
+            merged[metric] = Budget(_number(path, f'budgets.{metric}', value))
+    references = data.get('references', {})
+    if not isinstance(references, dict):
+        raise _fail(path, 'references', f'got {references!r}, expected metric: '
+                    '{label: value}')
+    for metric, values in references.items():
+        if metric not in metrics or not isinstance(values, dict):
+            raise _fail(path, f'references.{metric}', f'expected one of the metrics {metrics} '
+                        'with {label: value}')
+        for label, value in values.items():
+            _number(path, f'references.{metric}.{label}', value)
     fixed = data.get('set', {})
     if not isinstance(fixed, dict) or not all(isinstance(v, dict) for v in fixed.values()):
         raise _fail(path, 'set', f'got {fixed!r}, expected node: {{parameter: value}}')
@@ -207,6 +242,7 @@ def parse_campaign(data, path: str | Path = '<memory>') -> Campaign:
         name=str(data.get('name', path.stem)), description=str(data.get('description', '')),
         path=path, system=system_path, duration=duration, samples=samples, seed=seed,
         plan=plan, parameters=parameters, metrics=tuple(metrics), budgets=merged,
+        references={m: {str(k): float(v) for k, v in r.items()} for m, r in references.items()},
         fixed={str(k): dict(v) for k, v in fixed.items()}, noise_seeds=noise_seeds,
         engine=engine,
         run_timeout=_number(path, 'run_timeout', data.get('run_timeout', 600.0), positive=True),

@@ -24,13 +24,14 @@ from typing import Any
 
 from .claim import Claim
 
-FIGURES = ('fig5', 'fig7', 'fig9', 'fig11', 'fig12')
+FIGURES = ('fig5', 'fig7', 'fig9', 'fig11', 'fig12', 'table3_campaign')
 TITLES = {
     'fig5': 'Fig. 5 and Eq. 17: modal angular momentum and the number of connection points',
     'fig7': 'Fig. 7: apparatus 1 transfer function',
     'fig9': 'Fig. 9: apparatus 2 closed-loop step response',
     'fig11': 'Fig. 11: pointing deviation and main reflector rigidity',
     'fig12': 'Fig. 12 / Table 3: ADCS gain change at the boom resonance',
+    'table3_campaign': 'Table 3 as a campaign: the gain change over 1,000 uncertain booms',
 }
 
 
