@@ -19,8 +19,9 @@ _counter = itertools.count()
 
 
 def domain_id() -> int:
-    """A ROS_DOMAIN_ID for one run of this test process (30..99; apcs-launch's own default
-    range is 150..199 and the package tests use 100..149 and 200..230)."""
+    """A ROS_DOMAIN_ID for one run of this test process (30..99; apcs-launch leases its own
+    from 150..199, and checks these the same way; the package tests use 100..149 and
+    200..230)."""
     return 30 + (os.getpid() * 7 + next(_counter)) % 70
 
 

@@ -329,3 +329,19 @@ def test_an_existing_cluster_runs_the_campaign_and_redoes_the_run_of_a_killed_wo
             process.wait(timeout=30)
     execute.execute(prepare(load_campaign(path)), tmp_path / 'local', workers=0, progress=False)
     assert (out / 'results.csv').read_bytes() == (tmp_path / 'local' / 'results.csv').read_bytes()
+
+
+def test_runs_over_dds_composed_give_the_same_metrics_as_the_in_process_engine(tmp_path):
+    path = campaign_file(tmp_path, samples=2, metrics=['peak_deg', 'rms_deg',
+                                                       'reflector_share_deg'])
+    inprocess = prepare(load_campaign(path))
+    composed = prepare(load_campaign(campaign_file(tmp_path, 'composed.yaml', samples=2,
+                                                   engine='composed', metrics=[
+                                                       'peak_deg', 'rms_deg',
+                                                       'reflector_share_deg'])))
+    for index in range(2):
+        a, b = run_one(inprocess, index), run_one(composed, index)
+        assert a['status'] == b['status'] == 'ok', (a, b)
+        assert b['engine'] == 'composed' and a['key'] != b['key']
+        for metric in ('peak_deg', 'rms_deg', 'reflector_share_deg'):
+            assert a[metric] == b[metric], metric

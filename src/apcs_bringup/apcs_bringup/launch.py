@@ -225,9 +225,25 @@ def resolve_executable(name: str) -> str:
 
 
 def choose_domain_id() -> int:
-    """A domain id for this run: 150..199 from the process id (concurrent runs differ; the
-    tests use 30..149 and 200..230)."""
+    """A domain id for a part of a system (``--only``) that gives none: 150..199 from the
+    process id (its other parts must be given the id it prints)."""
     return 150 + os.getpid() % 50
+
+
+def domain_for(system: System, domain_id: int | None):
+    """(ROS_DOMAIN_ID, the lease that holds it or None). A whole system leases its id on this
+    host (``apcs_common.lease``: the given one, checked, or a free one); a part of a system
+    (``--only``) joins the domain of its other parts, so it takes no lease.
+
+    Raises:
+        ConfigurationError: the id is held by another run, or none is free.
+    """
+    from apcs_common.lease import lease
+    wanted = domain_id if domain_id is not None else system.domain_id
+    if system.elsewhere:
+        return (wanted if wanted is not None else choose_domain_id()), None
+    held = lease(wanted)
+    return held.domain_id, held
 
 
 def containers_of(system: System, compose: bool) -> dict[str, tuple[str, ...]]:
@@ -270,9 +286,17 @@ def run_system(system: System, duration: float | None = None, compose: bool = Fa
                domain_id: int | None = None, realtime: bool = False,
                extra: dict[str, dict] | None = None) -> int:
     env = dict(os.environ)
-    env['ROS_DOMAIN_ID'] = str(domain_id if domain_id is not None else
-                               system.domain_id if system.domain_id is not None else
-                               choose_domain_id())
+    domain, held = domain_for(system, domain_id)
+    try:
+        return _run_processes(system, duration, compose, domain, realtime, extra, env)
+    finally:
+        if held is not None:
+            held.release()
+
+
+def _run_processes(system: System, duration: float | None, compose: bool, domain: int,
+                   realtime: bool, extra: dict[str, dict] | None, env: dict) -> int:
+    env['ROS_DOMAIN_ID'] = str(domain)
     ensure_dds_environment(env)
     env['PYTHONUNBUFFERED'] = '1'
     env.setdefault('RCUTILS_COLORIZED_OUTPUT', '0')

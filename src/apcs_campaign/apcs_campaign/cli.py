@@ -46,7 +46,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument('--resume', action='store_true',
                    help='continue the campaign in --out: runs already done are not run again')
     p.add_argument('--engine', choices=('inprocess', 'composed'),
-                   help='transport of the runs (default: the campaign file\'s, inprocess)')
+                   help='transport of the runs (default: the campaign file\'s, inprocess); '
+                        'composed: each run apcs-launch --compose --record, over DDS on a '
+                        'leased domain id')
     p.add_argument('--keep-bags', type=_positive_int, metavar='K',
                    help='record the K worst runs (by the first metric with a budget) as bags')
     p.add_argument('--quiet', action='store_true', help='no progress line')
@@ -59,13 +61,12 @@ def main(argv: list[str] | None = None) -> int:
     from .run import prepare
     from .spec import load_campaign
     try:
-        if args.engine == 'composed':
-            raise ApcsError('--engine composed: campaign runs over DDS need a ROS domain id '
-                            'leased per run (the per-host lease is not built yet); use '
-                            '--engine inprocess')
         if args.scheduler is not None and not args.scheduler.startswith(('tcp://', 'tls://')):
             raise ApcsError(f'--scheduler {args.scheduler!r}: expected tcp://HOST:PORT')
         campaign = load_campaign(args.campaign)
+        if args.engine is not None:
+            import dataclasses
+            campaign = dataclasses.replace(campaign, engine=args.engine)
         out = Path(args.out) if args.out else Path('out/campaigns') / campaign.name
         if out.exists() and not out.is_dir():
             raise ApcsError(f'--out {out}: exists and is not a folder')

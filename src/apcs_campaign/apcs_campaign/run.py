@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import shutil
 import tempfile
 import time
@@ -111,16 +112,17 @@ class Probe:
         self.modes_stamps: list[int] = []
         self._clock = 0
 
-    def __call__(self, topic: str, data: bytes) -> None:
+    def __call__(self, topic: str, data: bytes, stamp: int | None = None) -> None:
+        """A published message (``stamp``: its bag timestamp, when read from a bag)."""
         if topic == '/clock':
             sec, nanosec = np.frombuffer(data, dtype='<i4', count=2, offset=4)
             self._clock = int(sec) * 1_000_000_000 + int(nanosec)
             return
         name = self.wanted.get(topic)
         if name is not None:
-            self.messages[name].append(data)
+            self.messages[name].append(bytes(data))
             if name == MODES:
-                self.modes_stamps.append(self._clock)
+                self.modes_stamps.append(self._clock if stamp is None else stamp)
 
 
 def _series(messages: list[bytes], width: int):
@@ -175,22 +177,25 @@ def run_one(prepared: Prepared, index: int, record: Path | None = None) -> dict:
         wanted = [m for m in campaign.metrics if m in TIME_DOMAIN]
         if campaign.duration > 0:
             overrides = apply.write_run_files(config, prepared.base, folder)
-            overrides.setdefault('dynamics', {})['end_time'] = campaign.duration
-            overrides = derive_input_periods(prepared.base.system, overrides)
             probe = Probe(prepared.base.system.namespace)
-            engine = Engine(prepared.base.system, overrides, record=record, log=None,
-                            tap=probe)
-            result = engine.run(wall_limit=campaign.run_timeout)
-            if result.exit_code != 0:
-                raise RunFailed(f'the run stopped at t = {result.simulated_s:g} s: '
-                                f'{result.status or "see the dynamics diagnostics"}')
+            if campaign.engine == 'composed':
+                mode_names = _composed(prepared, overrides, folder, probe, record)
+            else:
+                overrides.setdefault('dynamics', {})['end_time'] = campaign.duration
+                overrides = derive_input_periods(prepared.base.system, overrides)
+                engine = Engine(prepared.base.system, overrides, record=record, log=None,
+                                tap=probe)
+                result = engine.run(wall_limit=campaign.run_timeout)
+                if result.exit_code != 0:
+                    raise RunFailed(f'the run stopped at t = {result.simulated_s:g} s: '
+                                    f'{result.status or "see the dynamics diagnostics"}')
+                mode_names = engine.cores['dynamics'].sim.mode_names
             if wanted:
                 from . import metrics as metric_functions
                 series = {'beam': _series(probe.messages[BEAM], 2),
                           'command': _series(probe.messages[COMMAND], 2),
                           'disturbance': _series(probe.messages[DISTURBANCE], 3)}
-                modes, k_v = _reflector(config.plant, engine.cores['dynamics'].sim.mode_names,
-                                        probe)
+                modes, k_v = _reflector(config.plant, mode_names, probe)
                 metrics.update(metric_functions.time_domain(series, modes, k_v, wanted))
         row['status'] = 'ok'
     except TimeoutError as exc:
@@ -206,3 +211,50 @@ def run_one(prepared: Prepared, index: int, record: Path | None = None) -> dict:
 
 class RunFailed(ApcsError):
     """A run that ended otherwise than at its end time."""
+
+
+def _command_line(value) -> str:
+    """A value as ``--set NODE.PARAM=VALUE`` text (YAML flow, which rcl and apcs-launch read)."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple, dict)):
+        return json.dumps(value)
+    return str(value)
+
+
+def _composed(prepared: Prepared, overrides: dict, folder: Path, probe: Probe,
+              record: Path | None) -> tuple[str, ...]:
+    """Run over DDS: ``apcs-launch --compose --record`` in a child process (its ROS domain id
+    leased on this host by apcs-launch), the probe fed from the bag; the plant's mode names."""
+    import subprocess
+    import sys
+
+    from apcs_bags.bag import iter_raw
+    from apcs_common.environment import ensure_dds_environment
+    from apcs_dynamics.plant import Plant
+    from apcs_dynamics.simulator import Simulator
+    campaign = prepared.campaign
+    bag = record if record is not None else folder / 'bag'
+    command = [str(Path(sys.executable).parent / 'apcs-launch'), str(prepared.base.system.path),
+               '--compose', '--duration', repr(float(campaign.duration)), '--record', str(bag)]
+    for node, values in overrides.items():
+        for name, value in values.items():
+            command += ['--set', f'{node}.{name}={_command_line(value)}']
+    env = dict(os.environ)
+    env.pop('ROS_DOMAIN_ID', None)
+    ensure_dds_environment(env)
+    try:
+        result = subprocess.run(command, capture_output=True, text=True, env=env,
+                                stdin=subprocess.DEVNULL, timeout=campaign.run_timeout)
+    except subprocess.TimeoutExpired:
+        raise TimeoutError(f'the composed run took longer than {campaign.run_timeout:g} s '
+                           '(wall)') from None
+    if result.returncode != 0:
+        tail = ' | '.join((result.stdout + result.stderr).strip().splitlines()[-3:])
+        raise RunFailed(f'apcs-launch --compose exited with status {result.returncode}: {tail}')
+    for topic, _, stamp, data in iter_raw(bag):
+        probe(topic, data, stamp)
+    plant = Plant.from_file(overrides['dynamics']['plant_file'])
+    return Simulator(plant, 1_000_000).mode_names

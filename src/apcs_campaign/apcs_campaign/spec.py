@@ -32,7 +32,7 @@ from apcs_common.errors import ConfigurationError
 
 PLANS = ('random', 'lhs', 'grid')
 KINDS = ('percent', 'uniform', 'normal', 'truncnormal', 'list')
-ENGINES = ('inprocess',)
+ENGINES = ('inprocess', 'composed')
 BOOM = ('zeta', 'slope', 'displacement')      # plant.boom.<name>: the paper's Table 3 trio
 DEFAULT_METRICS = ('peak_after_disturbance_deg', 'rms_deg', 'reflector_share_deg')
 DEFAULT_BUDGETS = {'peak_after_disturbance_deg': 0.015, 'peak_deg': 0.015,

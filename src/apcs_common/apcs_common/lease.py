@@ -1,0 +1,135 @@
+"""ROS domain ids leased per host, so that two runs on one host never share a domain.
+
+A lease is an exclusive ``flock`` on ``<folder>/<netns>/<id>.lock`` (``APCS_LEASE_DIR``,
+default ``/tmp/apcs-domain-leases``; one sub-folder per network namespace, since a domain is
+shared only over a network), held for as long as the run's launcher lives; the kernel drops it
+when the process ends, however it ends, so a stale file never blocks an id. Taking a lease also
+checks that the id's first discovery ports are free on loopback (Fast DDS: 7400 + 250 id +
+10 + 2 p, the unicast metatraffic ports of the domain's first participants p = 0..3): a run that did not take a
+lease (started by hand, or by a launcher already killed while its nodes live on) still keeps
+its id from being handed out.
+
+``lease(None)`` picks a free id (from ``first`` on, in an order that differs between processes,
+so that concurrent launchers do not all try the same id first); ``lease(n)`` takes n or
+refuses it, saying who holds it.
+"""
+
+from __future__ import annotations
+
+import errno
+import fcntl
+import os
+import socket
+from pathlib import Path
+
+from .errors import ConfigurationError
+
+DOMAIN_IDS = range(0, 233)            # what ROS 2 allows with the default port mapping
+AUTO = range(150, 200)                # apcs-launch's own ids (tests pass theirs, 30-149, 200-230)
+PORT_BASE, DOMAIN_GAIN, UNICAST_OFFSET = 7400, 250, 10
+
+
+PARTICIPANTS_CHECKED = 4
+
+
+def lease_folder() -> Path:
+    try:
+        network = str(os.stat('/proc/self/ns/net').st_ino)
+    except OSError:
+        network = 'host'
+    return Path(os.environ.get('APCS_LEASE_DIR', '/tmp/apcs-domain-leases')) / network
+
+
+def discovery_port(domain_id: int, participant: int = 0) -> int:
+    return PORT_BASE + DOMAIN_GAIN * domain_id + UNICAST_OFFSET + 2 * participant
+
+
+def port_in_use(domain_id: int) -> bool:
+    """Whether something on this host already binds one of the domain's first participants'
+    discovery ports."""
+    for participant in range(PARTICIPANTS_CHECKED):
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            try:
+                probe.bind(('127.0.0.1', discovery_port(domain_id, participant)))
+            except OSError as exc:
+                if exc.errno in (errno.EADDRINUSE, errno.EACCES):
+                    return True
+                raise
+    return False
+
+
+class DomainLease:
+    """A held domain id; ``release()`` (or the end of the process) gives it back."""
+
+    def __init__(self, domain_id: int, handle):
+        self.domain_id = domain_id
+        self._handle = handle
+
+    def release(self) -> None:
+        if self._handle is not None:
+            try:
+                fcntl.flock(self._handle, fcntl.LOCK_UN)
+            finally:
+                self._handle.close()
+                self._handle = None
+
+    def __enter__(self) -> DomainLease:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+def _try(domain_id: int):
+    """The open, locked file of ``domain_id``, or the pid that holds it (a string)."""
+    folder = lease_folder()
+    folder.mkdir(parents=True, exist_ok=True)
+    handle = open(folder / f'{domain_id}.lock', 'a+', encoding='utf-8')
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.seek(0)
+        holder = handle.read().strip() or 'unknown'
+        handle.close()
+        return holder
+    handle.seek(0)
+    handle.truncate()
+    handle.write(f'{os.getpid()}\n')
+    handle.flush()
+    return handle
+
+
+def lease(domain_id: int | None = None, candidates: range = AUTO) -> DomainLease:
+    """Take ``domain_id``, or the first free id of ``candidates`` (starting at an offset from
+    the pid).
+
+    Raises:
+        ConfigurationError: the id is out of range, leased by another run (naming its pid), or
+            in use by a run that holds no lease; or every candidate is taken.
+    """
+    if domain_id is not None:
+        if isinstance(domain_id, bool) or not isinstance(domain_id, int) \
+                or domain_id not in DOMAIN_IDS:
+            raise ConfigurationError(f'domain id {domain_id!r}: expected an integer 0-232')
+        found = _try(domain_id)
+        if isinstance(found, str):
+            raise ConfigurationError(f'domain id {domain_id} is leased by another run on this '
+                                     f'host (pid {found}); choose another or leave it out')
+        if port_in_use(domain_id):
+            found.close()
+            raise ConfigurationError(f'domain id {domain_id} is in use on this host (its '
+                                     f'discovery port {discovery_port(domain_id)} is bound) by '
+                                     'a run that holds no lease; choose another')
+        return DomainLease(domain_id, found)
+    ids = list(candidates)
+    start = os.getpid() % len(ids)
+    for domain in ids[start:] + ids[:start]:
+        found = _try(domain)
+        if isinstance(found, str):
+            continue
+        if port_in_use(domain):
+            found.close()
+            continue
+        return DomainLease(domain, found)
+    raise ConfigurationError(f'no free ROS domain id on this host among {ids[0]}-{ids[-1]}: '
+                             'every one is leased or in use')
