@@ -47,6 +47,12 @@ def rss_kib() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 
 
+def _warm() -> None:
+    import apcs_bringup.engine  # noqa: F401
+    import apcs_campaign.run  # noqa: F401
+    import apcs_dynamics.core  # noqa: F401
+
+
 def timed(path: Path, folder: Path, workers: int) -> float:
     """Wall time of the campaign's runs: in this process (``workers`` 0), or on a LocalCluster
     of ``workers`` started before the clock starts (its start-up is not a per-run cost)."""
@@ -60,6 +66,7 @@ def timed(path: Path, folder: Path, workers: int) -> float:
             from distributed import Client
             with Client(cluster) as client:
                 client.wait_for_workers(workers)
+                client.run(_warm)       # imports done, as in this process: not a per-run cost
         start = time.perf_counter()
         rows = execute.execute(prepared, folder, workers=0,
                                scheduler=cluster.scheduler_address if cluster else None,

@@ -188,7 +188,8 @@ def test_the_run_metrics_equal_apcs_pointing_on_the_same_run_recorded(tmp_path):
     figures = pointing_figures(load_series(tmp_path / 'bag'))
     assert row['peak_deg'] == figures['peak_error_deg'] == again['peak_deg']
     assert row['rms_deg'] == figures['rms_error_deg']
-    assert row['peak_after_disturbance_deg'] == figures['disturbances'][0]['peak_error_deg']
+    assert row['peak_after_disturbance_deg'] == max(d['peak_error_deg']
+                                                    for d in figures['disturbances'])
     assert row['step_settling_s'] == figures['steps'][0]['settling_time_s']
     assert 0 < row['reflector_share_deg'] < 0.001
 

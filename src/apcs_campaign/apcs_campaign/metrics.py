@@ -20,8 +20,9 @@ from apcs_bags.pointing import Series, _held, pointing_figures
 TIME_DOMAIN = {
     'peak_deg': 'largest pointing error over the run [deg]',
     'rms_deg': 'RMS pointing error over the run [deg]',
-    'peak_after_disturbance_deg': 'largest pointing error after the first disturbance pulse, '
-                                  'until the next event [deg]',
+    'peak_after_disturbance_deg': 'largest pointing error after a disturbance pulse (each '
+                                  'from its start until the next event), the worst pulse '
+                                  '[deg]',
     'stability_1s_deg': 'largest deviation of the pointing error from its mean over any 1 s '
                         'window after the first step settled [deg]',
     'stability_10s_deg': 'the same over 10 s windows [deg]',
@@ -57,8 +58,9 @@ def time_domain(series: Mapping[str, Series], modes: Series | None,
         elif name == 'rms_deg':
             out[name] = figures['rms_error_deg']
         elif name == 'peak_after_disturbance_deg':
-            pulses = figures['disturbances']
-            out[name] = pulses[0]['peak_error_deg'] if pulses else None
+            peaks = [p['peak_error_deg'] for p in figures['disturbances']
+                     if p['peak_error_deg'] is not None]
+            out[name] = max(peaks) if peaks else None
         elif name in ('stability_1s_deg', 'stability_10s_deg'):
             start = beam.time[0]
             if first_step is not None:
