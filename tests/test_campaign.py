@@ -346,3 +346,25 @@ def test_runs_over_dds_composed_give_the_same_metrics_as_the_in_process_engine(t
         assert b['engine'] == 'composed' and a['key'] != b['key']
         for metric in ('peak_deg', 'rms_deg', 'reflector_share_deg'):
             assert a[metric] == b[metric], metric
+
+
+def test_scenario_and_node_paths_change_the_run_they_name(tmp_path):
+    path = campaign_file(tmp_path, samples=2, parameters=[
+        {'name': 'pulse_start', 'path': 'scenario.events[1].start',
+         'distribution': {'kind': 'list', 'values': [8.0, 12.0]}},
+        {'name': 'pulse', 'path': 'scenario.events[1].value',
+         'distribution': {'kind': 'uniform', 'low': 0.5, 'high': 2.0, 'relative': True}},
+        {'name': 'gyro_bias', 'path': 'sensors.gyro.bias',
+         'distribution': {'kind': 'uniform', 'low': -1e-6, 'high': 1e-6}}])
+    campaign = load_campaign(path)
+    prepared = prepare(campaign)
+    assert prepared.nominal['pulse_start'] == 10.0
+    assert prepared.nominal['pulse'] == [1.0, 0.0, 0.0]
+    sample = {'pulse_start': 12.0, 'pulse': 1.5, 'gyro_bias': 5e-7}
+    config = apply.configure(campaign, prepared.base, prepared.nominal, sample, 99)
+    event = config.scenario['events'][1]
+    assert event['start'] == 12.0 and event['value'] == [1.5, 0.0, 0.0]
+    assert prepared.base.scenario['events'][1]['start'] == 10.0     # the base is untouched
+    assert config.overrides['sensors']['gyro.bias'] == 5e-7
+    assert config.overrides['sensors']['earth.seed'] == 99           # each run its own noise
+    assert config.overrides['sensors']['gyro.seed'] == 100
