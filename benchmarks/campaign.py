@@ -48,9 +48,19 @@ def rss_kib() -> int:
 
 
 def _warm() -> None:
+    """What a run imports, imported once in each worker as the plain loop's process has it."""
+    import apcs_acs.core  # noqa: F401
+    import apcs_adcs.core  # noqa: F401
+    import apcs_bags.pointing  # noqa: F401
     import apcs_bringup.engine  # noqa: F401
+    import apcs_bringup.launch  # noqa: F401
+    import apcs_bringup.scenario  # noqa: F401
+    import apcs_campaign.metrics  # noqa: F401
     import apcs_campaign.run  # noqa: F401
     import apcs_dynamics.core  # noqa: F401
+    import apcs_sensors.core  # noqa: F401
+    import scipy.linalg  # noqa: F401
+    import scipy.stats  # noqa: F401
 
 
 def timed(path: Path, folder: Path, workers: int) -> float:

@@ -175,13 +175,22 @@ def _rows(prepared: Prepared, todo: list[int], workers: int | None,
             cluster.close()
 
 
+WORKER_CONFIG = {
+    # the workers' statistical profiler samples every thread's stack every 10 ms: against a
+    # run that holds the GIL it cost several per cent of every run here
+    'distributed.worker.profile.enabled': False,
+}
+
+
 def local_cluster(workers: int, dashboard: str | None = '127.0.0.1:0'):
     """A LocalCluster of ``workers`` processes, one thread each, listening on 127.0.0.1 only
-    (scheduler, workers and dashboard)."""
+    (scheduler, workers and dashboard), without the workers' profiler."""
+    import dask
     from distributed import LocalCluster
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        host='127.0.0.1', dashboard_address=dashboard,
-                        worker_dashboard_address=None, silence_logs=40)
+    with dask.config.set(WORKER_CONFIG):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            host='127.0.0.1', dashboard_address=dashboard,
+                            worker_dashboard_address=None, silence_logs=40)
 
 
 def write_tables(folder: Path, prepared: Prepared, rows: list[dict]) -> None:
