@@ -25,12 +25,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
-
-from apcs_common import wire
-from apcs_common.core import CLOCK_TYPE as CLOCK, Diagnostic, TickCore
+from apcs_common.core import CLOCK_TYPE as CLOCK
+from apcs_common.core import Diagnostic, TickCore
 from apcs_common.errors import ConfigurationError
 from apcs_common.lockstep import NS_PER_S
+from apcs_common.yamlfile import read_mapping
+
+from apcs_common import wire
 
 TOPICS = {'disturbance/torque': (3, ('N m',)), 'adcs/command': (2, ('rad', 'deg'))}
 FRAMES = {'disturbance/torque': 'body', 'adcs/command': 'beam'}   # published in this order
@@ -92,13 +93,7 @@ class Scenario:
 
 def load_scenario(path: str | Path) -> Scenario:
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except FileNotFoundError:
-        raise ConfigurationError(f'{path}: no such scenario file') from None
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ConfigurationError(f'{path}: not a valid YAML file: {exc}') from None
-    return parse_scenario(data, path)
+    return parse_scenario(read_mapping(path, 'scenario file'), path)
 
 
 def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:

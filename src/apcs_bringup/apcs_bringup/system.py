@@ -27,9 +27,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from apcs_common.errors import ConfigurationError
+from apcs_common.yamlfile import read_mapping
 
 
 @dataclass(frozen=True)
@@ -74,14 +73,7 @@ class System:
 
 def load_system(path: str | Path) -> System:
     path = Path(path).resolve()
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except FileNotFoundError:
-        raise ConfigurationError(f'{path}: no such system file') from None
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ConfigurationError(f'{path}: not a valid YAML file: {exc}') from None
-    if not isinstance(data, dict):
-        raise ConfigurationError(f'{path}: expected a mapping at the top level')
+    data = read_mapping(path, 'system file')
     known = {'apcs_system', 'name', 'description', 'namespace', 'domain_id', 'nodes',
              'containers', 'on_node_exit'}
     unknown = sorted(set(data) - known)

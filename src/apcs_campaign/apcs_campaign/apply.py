@@ -31,10 +31,10 @@ from typing import Any
 
 import numpy as np
 import yaml
-
 from apcs_bringup.engine import core_path, load_core_class
 from apcs_bringup.system import System, load_system
 from apcs_common.params import Parameters, resolve
+from apcs_common.yamlfile import read_mapping
 
 from .spec import BOOM, Campaign, CampaignError, Parameter
 
@@ -119,13 +119,7 @@ def base(campaign: Campaign) -> Base:
 
 
 def _yaml(path: Path, what: str) -> dict:
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except (OSError, yaml.YAMLError) as exc:
-        raise CampaignError(f'{path}: cannot read the {what}: {exc}') from None
-    if not isinstance(data, dict):
-        raise CampaignError(f'{path}: the {what} is not a mapping')
-    return data
+    return read_mapping(path, what, CampaignError)
 
 
 # -- finding a value ---------------------------------------------------------------------------

@@ -14,7 +14,6 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-
 from apcs_bags.pointing import Series, _held, pointing_figures
 
 TIME_DOMAIN = {

@@ -21,7 +21,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
 from apcs_common.errors import ApcsError
 
 from . import apply, sampling
@@ -127,6 +126,7 @@ class Probe:
 
 def _series(messages: list[bytes], width: int):
     from apcs_bags.pointing import Series
+
     from apcs_common import wire
     decode = wire.decoder('geometry_msgs/msg/Vector3Stamped')
     rows = []
@@ -142,6 +142,7 @@ def _series(messages: list[bytes], width: int):
 def _reflector(prepared_plant: dict, mode_names, probe: Probe):
     """(Series of the main reflector's modal coordinates, its K_V) or (None, None)."""
     from apcs_bags.pointing import Series
+
     from apcs_common import wire
     reflector = next((a for a in prepared_plant.get('appendages', [])
                       if a.get('kind') == 'reflector' and 'beam_sensitivity' in a), None)

@@ -26,9 +26,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from apcs_common.errors import ConfigurationError
+from apcs_common.yamlfile import read_mapping
 
 PLANS = ('random', 'lhs', 'grid')
 KINDS = ('percent', 'uniform', 'normal', 'truncnormal', 'list')
@@ -117,18 +116,7 @@ class Campaign:
 
 
 def load_campaign(path: str | Path) -> Campaign:
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except FileNotFoundError:
-        raise CampaignError(f'{path}: no such campaign file') from None
-    except IsADirectoryError:
-        raise CampaignError(f'{path}: is a directory, expected a campaign file') from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CampaignError(f'{path}: cannot read the campaign file: {exc}') from None
-    except yaml.YAMLError as exc:
-        raise CampaignError(f'{path}: not valid YAML: {exc}') from None
-    return parse_campaign(data, path)
+    return parse_campaign(read_mapping(path, 'campaign file', CampaignError), Path(path))
 
 
 def _fail(path, where: str, message: str) -> CampaignError:
@@ -269,6 +257,14 @@ def _parameter(path, i: int, raw, plan: str) -> Parameter:
                                                  raw.get('distribution'), plan), where)
 
 
+def _bounds(path, where: str, raw) -> dict[str, float]:
+    low = _number(path, f'{where}.low', raw.get('low'))
+    high = _number(path, f'{where}.high', raw.get('high'))
+    if not high > low:
+        raise _fail(path, where, f'low {low:g} >= high {high:g}')
+    return {'low': low, 'high': high}
+
+
 def _distribution(path, where: str, raw, plan: str) -> Distribution:
     if not isinstance(raw, dict) or raw.get('kind') not in KINDS:
         kind = raw.get('kind') if isinstance(raw, dict) else raw
@@ -290,20 +286,12 @@ def _distribution(path, where: str, raw, plan: str) -> Distribution:
         percent = _number(path, f'{where}.percent', raw.get('percent'), positive=True)
         fields.update(low=1.0 - percent / 100.0, high=1.0 + percent / 100.0)
     elif kind == 'uniform':
-        low = _number(path, f'{where}.low', raw.get('low'))
-        high = _number(path, f'{where}.high', raw.get('high'))
-        if not high > low:
-            raise _fail(path, where, f'low {low:g} >= high {high:g}')
-        fields.update(low=low, high=high)
+        fields.update(_bounds(path, where, raw))
     elif kind in ('normal', 'truncnormal'):
         fields.update(mean=_number(path, f'{where}.mean', raw.get('mean')),
                       std=_number(path, f'{where}.std', raw.get('std'), positive=True))
         if kind == 'truncnormal':
-            low = _number(path, f'{where}.low', raw.get('low'))
-            high = _number(path, f'{where}.high', raw.get('high'))
-            if not high > low:
-                raise _fail(path, where, f'low {low:g} >= high {high:g}')
-            fields.update(low=low, high=high)
+            fields.update(_bounds(path, where, raw))
     else:
         values = raw.get('values')
         if not isinstance(values, list) or not values:

@@ -21,6 +21,7 @@ from typing import Any, NamedTuple
 import yaml
 
 from .errors import ParameterError
+from .yamlfile import read_mapping
 
 ROS_KEYS = frozenset({'use_sim_time'})
 """Parameters every ROS 2 node has (rclpy declares them); no apcs core reads them."""
@@ -72,19 +73,7 @@ def ros_parameters(path: str | Path, node_name: str, namespace: str | None = Non
         ParameterError: naming the file and the problem (missing, a directory, not YAML, a
             section without a ``ros__parameters`` mapping).
     """
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except FileNotFoundError:
-        raise ParameterError(f'{path}: no such parameter file') from None
-    except IsADirectoryError:
-        raise ParameterError(f'{path}: is a directory, expected a parameter file') from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParameterError(f'{path}: cannot read the parameter file: {exc}') from None
-    except yaml.YAMLError as exc:
-        raise ParameterError(f'{path}: not valid YAML: {exc}') from None
-    if not isinstance(data, Mapping):
-        raise ParameterError(f'{path}: expected a mapping of node names at the top level')
+    data = read_mapping(path, 'parameter file', ParameterError)
     merged: dict[str, Any] = {}
     found = False
     for key, section in data.items():

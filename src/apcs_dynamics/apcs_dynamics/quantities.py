@@ -35,23 +35,8 @@ def normalise_unit(unit: str) -> str:
 
 def load_yaml(path: str | Path) -> dict[str, Any]:
     """Parse a YAML file into a mapping, with errors that name the file."""
-    import yaml
-
-    path = Path(path)
-    try:
-        text = path.read_text(encoding='utf-8')
-    except FileNotFoundError:
-        raise ParameterError(f'{path}: no such parameter file') from None
-    except UnicodeDecodeError as exc:
-        raise ParameterError(f'{path}: not UTF-8 text ({exc.reason})') from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ParameterError(f'{path}: not valid YAML: {exc}') from None
-    if not isinstance(data, Mapping):
-        raise ParameterError(
-            f'{path}: expected a mapping at the top level, got {type(data).__name__}')
-    return dict(data)
+    from apcs_common.yamlfile import read_mapping
+    return read_mapping(path, 'parameter file', ParameterError)
 
 
 class Section:
