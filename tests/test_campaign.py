@@ -368,3 +368,22 @@ def test_scenario_and_node_paths_change_the_run_they_name(tmp_path):
     assert config.overrides['sensors']['gyro.bias'] == 5e-7
     assert config.overrides['sensors']['earth.seed'] == 99           # each run its own noise
     assert config.overrides['sensors']['gyro.seed'] == 100
+
+
+def test_the_table3_campaign_finishes_with_its_report(tmp_path):
+    out = tmp_path / 'table3'
+    result = subprocess.run([str(BIN / 'apcs-campaign'),
+                             str(REPO / 'ros2_ws/config/campaigns/table3.yaml'), '--out', str(out),
+                             '--workers', '2', '--quiet'], capture_output=True, text=True,
+                            timeout=900)
+    assert result.returncode == 0, result.stdout + result.stderr
+    rows = table(out)
+    assert len(rows) == 1001 and {r[rows[0].index('status')] for r in rows[1:]} == {'ok'}
+    summary = json.loads((out / 'report.json').read_text())
+    change = summary['metrics']['adcs_gain_change_db']
+    assert summary['runs'] == 1000 and change['min'] < change['P50'] < change['P95']
+    assert 'paper worst case' in change['references']
+    assert summary['metrics']['boom_margin_db']['meets_budget']['runs'] == 1000
+    for name in ('report.md', 'adcs_gain_change_db.png', 'boom_margin_db.png',
+                 'results.parquet'):
+        assert (out / name).exists(), name
