@@ -387,3 +387,18 @@ def test_the_table3_campaign_finishes_with_its_report(tmp_path):
     for name in ('report.md', 'adcs_gain_change_db.png', 'boom_margin_db.png',
                  'results.parquet'):
         assert (out / name).exists(), name
+
+
+def test_a_campaign_may_give_its_own_scenario(tmp_path):
+    scenario = tmp_path / 'pulse.yaml'
+    scenario.write_text(yaml.safe_dump({'apcs_scenario': 1, 'period': 0.01, 'events': [
+        {'kind': 'pulse', 'topic': 'disturbance/torque', 'start': 0.5, 'duration': 0.2,
+         'value': [0.5, 0.0, 0.0]}]}))
+    path = campaign_file(tmp_path, samples=1, scenario=str(scenario),
+                         metrics=['peak_after_disturbance_deg', 'step_settling_s'])
+    prepared = prepare(load_campaign(path))
+    assert prepared.base.scenario['events'][0]['start'] == 0.5
+    row = run_one(prepared, 0)
+    assert row['status'] == 'ok' and row['peak_after_disturbance_deg'] > 0
+    assert row['step_settling_s'] is None                  # this scenario has no step
+    refused(tmp_path, 'scenario: .* is not a file', scenario='none.yaml')

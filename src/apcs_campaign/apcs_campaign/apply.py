@@ -113,8 +113,11 @@ def base(campaign: Campaign) -> Base:
     scenario = None
     for spec in system.nodes:
         if 'scenario_file' in values[spec.name]:
-            scenario_file = Path(values[spec.name]['scenario_file'])
+            scenario_file = Path(campaign.scenario or values[spec.name]['scenario_file'])
             scenario = _yaml(scenario_file, 'scenario file')
+    if campaign.scenario is not None and scenario is None:
+        raise CampaignError(f'{campaign.path}: scenario: {system.path} has no scenario node '
+                            'to give it to')
     return Base(system, plant_file, plant, scenario_file, scenario, values, defaults)
 
 

@@ -109,6 +109,7 @@ class Campaign:
     engine: str = 'inprocess'
     run_timeout: float = 600.0    # wall seconds one run may take
     keep_bags: int = 0
+    scenario: Path | None = None  # a scenario file in place of the system's
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
@@ -145,7 +146,7 @@ def parse_campaign(data, path: str | Path = '<memory>') -> Campaign:
         raise _fail(path, '(top level)', 'expected a mapping')
     known = {'apcs_campaign', 'name', 'description', 'system', 'duration', 'samples', 'seed',
              'plan', 'parameters', 'metrics', 'budgets', 'references', 'set', 'noise_seeds',
-             'engine', 'run_timeout', 'keep_bags'}
+             'engine', 'run_timeout', 'keep_bags', 'scenario'}
     unknown = sorted(set(data) - known)
     if unknown:
         raise _fail(path, '(top level)', f'unexpected key(s) {unknown}; expected some of '
@@ -158,6 +159,16 @@ def parse_campaign(data, path: str | Path = '<memory>') -> Campaign:
     system_path = (path.parent / system).resolve()
     if not system_path.is_file():
         raise _fail(path, 'system', f'{system!r} is not a file (looked for {system_path})')
+    scenario = data.get('scenario')
+    scenario_path = None
+    if scenario is not None:
+        if not isinstance(scenario, str) or not scenario:
+            raise _fail(path, 'scenario', f'got {scenario!r}, expected the path of a scenario '
+                        'file')
+        scenario_path = (path.parent / scenario).resolve()
+        if not scenario_path.is_file():
+            raise _fail(path, 'scenario', f'{scenario!r} is not a file (looked for '
+                        f'{scenario_path})')
     plan = data.get('plan', 'random')
     if plan not in PLANS:
         raise _fail(path, 'plan', f'got {plan!r}, expected one of {list(PLANS)}')
@@ -228,7 +239,8 @@ def parse_campaign(data, path: str | Path = '<memory>') -> Campaign:
         raise _fail(path, 'engine', f'got {engine!r}, expected one of {list(ENGINES)}')
     return Campaign(
         name=str(data.get('name', path.stem)), description=str(data.get('description', '')),
-        path=path, system=system_path, duration=duration, samples=samples, seed=seed,
+        path=path, system=system_path, scenario=scenario_path, duration=duration,
+        samples=samples, seed=seed,
         plan=plan, parameters=parameters, metrics=tuple(metrics), budgets=merged,
         references={m: {str(k): float(v) for k, v in r.items()} for m, r in references.items()},
         fixed={str(k): dict(v) for k, v in fixed.items()}, noise_seeds=noise_seeds,
