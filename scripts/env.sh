@@ -1,5 +1,5 @@
 # Sourced (not run) by scripts/test and scripts/main, from the repo root: the environment that
-# every apcs process runs in (shared/docs ENVIRONMENT.md, "Loopback-only Fast DDS").
+# every apcs process runs in (README "Network safety": loopback-only Fast DDS).
 #
 # Fast DDS 2.14 (the version in the Jazzy wheels) reads only FASTRTPS_DEFAULT_PROFILES_FILE;
 # FASTDDS_DEFAULT_PROFILES_FILE is the Fast DDS 3.x name and is silently ignored by 2.14.

@@ -1,6 +1,6 @@
 """The project's DDS environment: its own loopback-only Fast DDS profile, used by every process.
 
-shared/docs ENVIRONMENT.md: nothing may send DDS traffic beyond 127.0.0.1, and a profile with
+README "Network safety": nothing may send DDS traffic beyond 127.0.0.1, and a profile with
 an XML error is silently ignored (``XMLPARSER Error`` lines) in favour of Fast DDS's multicast
 defaults, so such a line is treated as a failure here. Fast DDS 2.14 (the Jazzy wheels) writes
 those lines to stdout, not stderr, with ANSI colour codes between ``XMLPARSER`` and ``Error``:
