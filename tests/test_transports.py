@@ -210,9 +210,15 @@ def test_ctrl_c_stops_the_engine_cleanly_with_the_bag_closed(tmp_path):
                'inprocess', '--record', str(tmp_path / 'bag')]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                text=True, env={**os.environ, 'PYTHONUNBUFFERED': '1'})
-    time.sleep(3.0)                       # no --duration: it runs until interrupted
+    lines = []
+    for line in process.stdout:           # no --duration: it runs until interrupted, once
+        lines.append(line)                # its nodes have started (the dynamics' first line)
+        if '[dynamics]' in line:
+            break
+    time.sleep(1.0)
     process.send_signal(signal.SIGINT)
-    output, _ = process.communicate(timeout=60)
+    rest, _ = process.communicate(timeout=60)
+    output = ''.join(lines) + rest
     assert process.returncode == 0, output
     assert 'interrupted' in output and 'Traceback' not in output, output
     assert (tmp_path / 'bag' / 'metadata.yaml').exists()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import struct
 from collections import defaultdict
 from pathlib import Path
 
@@ -11,10 +10,10 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from apcs_common.errors import ApcsError
+from apcs_common.wire import leading_stamp
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-_STAMP = struct.Struct('<iI')      # builtin_interfaces/Time after the 4-byte CDR header
 
 
 class BagError(ApcsError, ValueError):
@@ -30,10 +29,7 @@ def lockstep_qos() -> Qos:
                avoid_ros_namespace_conventions=False)
 
 
-def header_stamp(data: bytes) -> int:
-    """Stamp [ns] of a CDR message whose first field is a header (or a Time)."""
-    sec, nanosec = _STAMP.unpack_from(data, 4)
-    return sec * 1_000_000_000 + nanosec
+header_stamp = leading_stamp   # stamp [ns] of a CDR message whose first field is a header
 
 
 class BagWriter:

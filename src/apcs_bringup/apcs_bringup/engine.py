@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import importlib
 import math
-import struct
 import time
 from collections import deque
 from collections.abc import Callable, Mapping
@@ -38,6 +37,7 @@ from apcs_common.core import Core, Diagnostic, diagnostic_bytes
 from apcs_common.errors import ApcsError, ConfigurationError
 from apcs_common.lockstep import Log
 from apcs_common.params import Parameters, resolve
+from apcs_common.wire import leading_stamp
 
 from .system import NodeSpec, System
 
@@ -45,7 +45,6 @@ CORE_GROUP = 'apcs.cores'
 LEVEL_NAMES = {'OK': 'INFO', 'WARN': 'WARN', 'ERROR': 'ERROR'}
 CLOCK = '/clock'
 JUMP_S = 1e-6          # beyond a deadline, so that a timeout (strictly longer) has expired
-_STAMP = struct.Struct('<iI')     # builtin_interfaces/Time after the 4-byte CDR header
 
 
 class RunTimeout(ApcsError, TimeoutError):
@@ -315,8 +314,7 @@ class Engine:
         if headerless:
             stamp = self._latest_clock
         else:
-            sec, nanosec = _STAMP.unpack_from(data, 4)
-            stamp = sec * 1_000_000_000 + nanosec
+            stamp = leading_stamp(data)
             if topic == CLOCK:
                 self._latest_clock = stamp
         self._bag.write(topic, stamp, data)

@@ -100,10 +100,6 @@ class Progress:
             self.stream.flush()
 
 
-def _run_remote(prepared: Prepared, index: int) -> dict:
-    return run_one(prepared, index)
-
-
 def execute(prepared: Prepared, folder: Path, workers: int | None = None,
             scheduler: str | None = None, resume: bool = False,
             on_row: Callable[[dict], None] | None = None, progress: bool = True) -> list[dict]:
@@ -164,7 +160,7 @@ def _rows(prepared: Prepared, todo: list[int], workers: int | None,
             print(f'[apcs-campaign] Dask dashboard: {cluster.dashboard_link}', file=sys.stderr,
                   flush=True)
         shared = client.scatter(prepared, broadcast=True)
-        futures = [client.submit(_run_remote, shared, index, key=f'apcs-run-{prepared.keys[index]}',
+        futures = [client.submit(run_one, shared, index, key=f'apcs-run-{prepared.keys[index]}',
                                  pure=False, retries=2)
                    for index in todo]
         for future in as_completed(futures):

@@ -59,6 +59,7 @@ def summarise(prepared: Prepared, rows: list[dict]) -> dict:
                                'relative': p.distribution.relative}
                               for p in campaign.parameters],
                'metrics': {}}
+    draws_of = {p: _values(rows, p) for p in campaign.parameter_names}
     for name in campaign.metrics:
         values = _values(rows, name)
         have = values[~np.isnan(values)]
@@ -75,9 +76,7 @@ def summarise(prepared: Prepared, rows: list[dict]) -> dict:
                               'parameters': {p: rows[worst].get(p)
                                              for p in campaign.parameter_names}}
             entry['sensitivity'] = {}
-            for p in campaign.parameter_names:
-                draws = np.array([row.get(p) if isinstance(row.get(p), (int, float)) else np.nan
-                                  for row in rows], dtype=float)
+            for p, draws in draws_of.items():
                 keep = ~np.isnan(values) & ~np.isnan(draws)
                 if keep.sum() >= 3 and np.ptp(draws[keep]) > 0 and np.ptp(values[keep]) > 0:
                     rho = stats.spearmanr(draws[keep], values[keep]).statistic
@@ -208,9 +207,7 @@ def plots(prepared: Prepared, rows: list[dict], summary: dict, folder: Path) -> 
         sensitivity = m.get('sensitivity', {})
         if sensitivity:
             strongest = max(sensitivity, key=lambda p: abs(sensitivity[p]))
-            draws = np.array([row.get(strongest) if isinstance(row.get(strongest), (int, float))
-                              else np.nan for row in rows], dtype=float)
-            scatter.plot(draws, values, '.', ms=3)
+            scatter.plot(_values(rows, strongest), values, '.', ms=3)
             scatter.set_xlabel(f'{strongest} (rho {sensitivity[strongest]:+.2f})')
             scatter.set_ylabel(name)
         for ax in (hist, cdf, conv, scatter):

@@ -21,6 +21,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from apcs_common import wire
 from apcs_common.errors import ApcsError
 
 from . import apply, sampling
@@ -71,8 +73,6 @@ def prepare(campaign: Campaign) -> Prepared:
                   'seed': seed}
         keys.append(hashlib.sha256(json.dumps(inputs, sort_keys=True, default=str).encode())
                     .hexdigest()[:20])
-    # every sampled configuration is built once, without running, so that a value the
-    # models refuse is found before the first run (it is then that run's failure)
     return Prepared(campaign, found, nominal, draws, seeds, keys)
 
 
@@ -114,8 +114,7 @@ class Probe:
     def __call__(self, topic: str, data: bytes, stamp: int | None = None) -> None:
         """A published message (``stamp``: its bag timestamp, when read from a bag)."""
         if topic == '/clock':
-            sec, nanosec = np.frombuffer(data, dtype='<i4', count=2, offset=4)
-            self._clock = int(sec) * 1_000_000_000 + int(nanosec)
+            self._clock = wire.leading_stamp(data)
             return
         name = self.wanted.get(topic)
         if name is not None:
@@ -127,7 +126,6 @@ class Probe:
 def _series(messages: list[bytes], width: int):
     from apcs_bags.pointing import Series
 
-    from apcs_common import wire
     decode = wire.decoder('geometry_msgs/msg/Vector3Stamped')
     rows = []
     for data in messages:
@@ -143,7 +141,6 @@ def _reflector(prepared_plant: dict, mode_names, probe: Probe):
     """(Series of the main reflector's modal coordinates, its K_V) or (None, None)."""
     from apcs_bags.pointing import Series
 
-    from apcs_common import wire
     reflector = next((a for a in prepared_plant.get('appendages', [])
                       if a.get('kind') == 'reflector' and 'beam_sensitivity' in a), None)
     if reflector is None or not probe.messages[MODES]:

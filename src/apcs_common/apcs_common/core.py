@@ -24,16 +24,14 @@ handed to ``compute``.
 
 from __future__ import annotations
 
-import struct
 from collections.abc import Callable, Mapping
 from typing import Any
 
 from . import wire
-from .lockstep import NS_PER_S, Diagnostic, Log, TickGate, format_time, period_ns  # noqa: F401
+from .lockstep import Diagnostic, Log, TickGate, format_time, period_ns  # noqa: F401 (items)
 
 CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
 _LITTLE_ENDIAN = b'\x00\x01'          # XCDR1 little endian, what rmw_fastrtps sends
-_STAMP = struct.Struct('<iI')
 DIAGNOSTICS = '/diagnostics'
 
 
@@ -68,6 +66,7 @@ class Core:
 
     NAME = 'node'
     poll_period: float | None = None        # wall seconds between polls; None: never polled
+    exit_code: int | None = None            # set when the node's run is over (its status)
 
     def __init__(self, name: str | None = None, namespace: str = '/'):
         self.name = name or self.NAME
@@ -75,7 +74,6 @@ class Core:
         self.inputs: dict[str, str] = {}
         self.outputs: dict[str, str] = {}
         self.output_periods: dict[str, int] = {}
-        self.exit_code: int | None = None
 
     def start(self, now: float) -> list:
         """What the node publishes when it starts (before any message)."""
@@ -127,8 +125,7 @@ class TickCore(Core):
         if data[:2] == _LITTLE_ENDIAN and len(data) >= 12:
             # the stamp leads every input type (a header, or Clock's Time): a message that
             # the gate would drop (off the grid, or already answered) is not even decoded
-            sec, nanosec = _STAMP.unpack_from(data, 4)
-            t_ns = sec * NS_PER_S + nanosec
+            t_ns = wire.leading_stamp(data)
             if t_ns % self.period_ns or t_ns < self._gate.next_tick:
                 return []
         decode, stamp, convert, missing = self._readers[topic]

@@ -291,9 +291,8 @@ class DynamicsGate:
         self.held_s = 0.0           # and the wall time it waited [s]
         self._wall0: float | None = None           # start()
         self._wall_start: float | None = None      # when t = 0 was left
-        self._periods = dict(config.output_periods)
-        self._output_periods = tuple(self._periods.items())
-        self._distinct_periods = tuple(sorted(set(self._periods.values())))
+        self._output_periods = tuple(config.output_periods.items())
+        self._distinct_periods = tuple(sorted(set(config.output_periods.values())))
         self._namespace = config.namespace.rstrip('/')
 
     # -- entry points ----------------------------------------------------------------------

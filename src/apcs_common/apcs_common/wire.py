@@ -424,7 +424,9 @@ def _fixed_decoder(read, count: int, build):
             sec, nanosec, size = head(data, 4)
             end = 16 + size
             if size and end <= n and data[end - 1] == 0:
-                frame = frames.get(data[16:end - 1]) or _frame_at(data, end)
+                frame = frames.get(data[16:end - 1])
+                if frame is None:
+                    frame = _frame_at(data, end)
                 pos = end + (-(end - HEADER_SIZE) % 8)
                 if frame is not None and pos + size8 <= n:
                     return build(_new(Header, (_new(Time, (sec, nanosec)), frame)),
@@ -568,6 +570,13 @@ def decoder(msg_type):
 
 
 # -- reading views (and rclpy messages, which have the same field names) ----------------------
+def leading_stamp(data: bytes) -> int:
+    """The stamp [ns] that leads the CDR (XCDR1 little endian, what rmw_fastrtps sends) of a
+    message whose first field is a header or a builtin_interfaces/Time (rosgraph_msgs/Clock)."""
+    sec, nanosec = _TIME.unpack_from(data, 4)
+    return sec * NS_PER_S + nanosec
+
+
 def time_ns(stamp) -> int:
     """Integer nanoseconds of a builtin_interfaces/Time (a view or a message)."""
     return stamp.sec * NS_PER_S + stamp.nanosec

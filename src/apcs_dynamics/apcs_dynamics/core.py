@@ -246,10 +246,6 @@ class DynamicsCore(Core):
     def exit_code(self) -> int | None:
         return self.gate.exit_code
 
-    @exit_code.setter
-    def exit_code(self, value) -> None:    # Core.__init__ sets it; the gate owns it
-        pass
-
     @property
     def t_ns(self) -> int:
         return self.sim.t_ns

@@ -9,15 +9,12 @@ its own message back). See README "dynamics node" for the I/O and parameter tabl
 
 from __future__ import annotations
 
-import struct
-
 from rclpy.time import Time as RosTime
 
+from apcs_common import wire
 from apcs_common.ros.core_node import CoreNode, main_of
 
 from ..core import DynamicsCore
-
-_CLOCK = struct.Struct('<iI')
 
 
 class DynamicsNode(CoreNode):
@@ -47,8 +44,7 @@ class DynamicsNode(CoreNode):
     def publish(self, topic: str, data: bytes) -> None:
         super().publish(topic, data)
         if topic == '/clock' and self._sets_own_clock:
-            sec, nanosec = _CLOCK.unpack_from(data, 4)
-            self.get_clock().set_ros_time_override(RosTime(nanoseconds=sec * 10**9 + nanosec))
+            self.get_clock().set_ros_time_override(RosTime(nanoseconds=wire.leading_stamp(data)))
 
     def _observers_ready(self, names) -> bool:
         """Whether every node of ``names`` subscribes to every truth topic."""
