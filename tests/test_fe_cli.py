@@ -14,6 +14,7 @@ from apcs_dynamics.params import parse_plant
 from apcs_dynamics.plant import load_plant
 from apcs_structures import cli
 from apcs_structures.flex42 import read_flex42
+from fe_decks import ccx_plate_deck as _plate_deck
 from plants import REPO_PLANTS, spacecraft
 
 ETS6 = REPO_PLANTS / 'ets6.yaml'
@@ -114,33 +115,6 @@ def test_a_truncated_flex_file_is_refused_with_its_line(tmp_path, capsys):
                        '--mass', '10'])
     assert status == 2
     assert str(flex) in capsys.readouterr().err
-
-
-def _plate_deck(path, totals=True):
-    """A cantilever aluminium plate, 1 m x 0.5 m x 2 mm, S8R shells, clamped along x = 0:
-    a user's own CalculiX model (shell elements, not written by apcs)."""
-    nx, ny, length, width, thickness = 10, 5, 1.0, 0.5, 0.002
-    grid, lines = {}, ['*NODE']
-    for i in range(2 * nx + 1):
-        for j in range(2 * ny + 1):
-            if i % 2 and j % 2:
-                continue
-            grid[i, j] = len(grid) + 1
-            lines.append(f'{grid[i, j]}, {length * i / (2 * nx)}, {width * j / (2 * ny)}, 0.0')
-    lines.append('*ELEMENT, TYPE=S8R, ELSET=PLATE')
-    for e, (i, j) in enumerate(((i, j) for i in range(nx) for j in range(ny)), start=1):
-        a, b = 2 * i, 2 * j
-        corners = [grid[a, b], grid[a + 2, b], grid[a + 2, b + 2], grid[a, b + 2],
-                   grid[a + 1, b], grid[a + 2, b + 1], grid[a + 1, b + 2], grid[a, b + 1]]
-        lines.append(f'{e}, ' + ', '.join(map(str, corners)))
-    lines += ['*NSET, NSET=ROOT'] + [str(grid[0, j]) for j in range(2 * ny + 1)]
-    lines += ['*MATERIAL, NAME=AL', '*ELASTIC', '70e9, 0.33', '*DENSITY', '2700.',
-              '*SHELL SECTION, ELSET=PLATE, MATERIAL=AL', str(thickness),
-              '*BOUNDARY', 'ROOT, 1, 6', '*STEP', '*FREQUENCY', '6', '*NODE FILE', 'U',
-              '*EL PRINT, ELSET=PLATE' + (', TOTALS=ONLY' if totals else ''), 'EMAS',
-              '*END STEP']
-    path.write_text('\n'.join(lines) + '\n')
-    return path
 
 
 needs_ccx = pytest.mark.skipif(

@@ -2,6 +2,10 @@
 
     apcs-fe import-ccx JOB --origin X Y Z --name NAME [--kind reflector] [--damping 0.005]
                        [--body-origin X Y Z] [--dcm 9 numbers] [--out appendage.yaml]
+    apcs-fe import-nastran DECK.bdf RESULTS.op2 --interface GRID[,GRID...] --origin X Y Z
+                       --name NAME [--mass MGG.op4] [--modes N] [--max-frequency HZ]
+                       [--mass-fraction F] [--damping 0.005] [--tip GRID]
+                       [--shapes-out shapes.npz] [--out appendage.yaml]
     apcs-fe import-flex42 FLEX --origin X Y Z --name NAME [--mass M] [--nodes NODEFILE]
                        [--node-mass-matrix M.npy] [--out appendage.yaml]
     apcs-fe export-flex42 PLANT.yaml --appendage NAME --out Flex_NAME.txt
@@ -93,6 +97,68 @@ def import_ccx(args) -> int:
     return 0
 
 
+def _grid_list(text: str) -> list[int]:
+    try:
+        grids = [int(part) for part in text.split(',') if part.strip()]
+    except ValueError:
+        raise ParameterError(f'--interface {text!r}: expected grid IDs separated by commas '
+                             '(e.g. 1,2,3)') from None
+    if not grids or any(g <= 0 for g in grids):
+        raise ParameterError(f'--interface {text!r}: expected one or more positive grid IDs')
+    return grids
+
+
+def _boom_yaml(result, tip: int, origin_B, dcm_BA, source: str) -> str:
+    from .nastran import grid_shapes
+    ms = result.modal_set
+    position, translation, rotation = grid_shapes(result, tip)
+    entry = ms.appendage_mapping(ms.name, 'generic', origin_B, dcm_BA, source)
+    boom = {key: entry[key] for key in ('origin', 'dcm_BA', 'frequencies', 'damping', 'P', 'H')}
+
+    def q(value, unit, what):
+        return {'value': np.asarray(value, dtype=float).tolist(), 'unit': unit,
+                'source': f'{what}; {source}'}
+    boom['tip_position'] = q(position, 'm', f'drive centre: grid {tip} from the boom root')
+    boom['tip_translation'] = q(translation, 'kg^-0.5', f'Phi_AS: grid {tip} translation')
+    boom['tip_rotation'] = q(rotation, 'kg^-0.5 m^-1', f"Phi'_AS: grid {tip} rotation")
+    text = yaml.safe_dump({'subreflector': {'boom': boom}}, sort_keys=False, width=99)
+    return (f'# apcs-fe: {ms.mode_count} interface-fixed modes of the boom {ms.name!r}, P and H '
+            f'about its root {ms.origin.tolist()} (FE coordinates), drive centre grid {tip}\n'
+            f'# the subreflector section\'s other keys (name, axes, mass, ...) are yours to add'
+            f'\n# from {source}\n{text}')
+
+
+def import_nastran(args) -> int:
+    from .nastran import import_nastran as run_import
+    origin = _vector(args.origin, '--origin', 3)
+    dcm = _dcm(args.dcm)
+    if args.damping is not None and not (0.0 <= args.damping < 1.0):
+        raise ParameterError(f'--damping {args.damping!r}, expected a ratio in [0, 1)')
+    result = run_import(args.deck, args.op2, _grid_list(args.interface), origin, args.name,
+                        damping=args.damping, mass=args.mass, count=args.modes,
+                        max_frequency=args.max_frequency, mass_fraction=args.mass_fraction)
+    sys.stderr.write(result.report())
+    sys.stderr.write(f'  damping {args.damping:g} for every mode'
+                     f'{" (the default: NASTRAN modes carry none)" if args.damping_default else ""}'
+                     '\n')
+    body_origin = _body_origin(args, origin, dcm)
+    source = f'NASTRAN {args.deck}, {args.op2} (apcs-fe import-nastran)'
+    if args.shapes_out is not None:
+        ms = result.modal_set
+        np.savez(args.shapes_out, grid_ids=result.grid_ids, nodes=ms.nodes - ms.origin,
+                 shapes=ms.shapes, frequencies=ms.frequencies,
+                 mass_matrix=ms.mass_matrix)
+        print(f'apcs-fe: wrote {args.shapes_out}: grid_ids (N,), nodes (N, 3) about O_A [m], '
+              f'shapes (6N, {ms.mode_count}) mass-normalised (ux uy uz rx ry rz per grid, '
+              'basic axes), frequencies [rad/s], mass_matrix (6N, 6N)', file=sys.stderr)
+    if args.tip is not None:
+        text = _boom_yaml(result, args.tip, body_origin, dcm, source)
+    else:
+        text = appendage_yaml(result.modal_set, args.kind, body_origin, dcm, source)
+    _emit(text, args.out)
+    return 0
+
+
 def import_flex42(args) -> int:
     from .flex42 import flex42_to_modal_set, read_flex42, read_nodes42
     origin = _vector(args.origin, '--origin', 3)
@@ -166,6 +232,29 @@ def parser() -> argparse.ArgumentParser:
     ccx.add_argument('--damping', type=float, default=0.005, help='modal damping ratio [1]')
     ccx.set_defaults(run=import_ccx)
 
+    nastran = sub.add_parser('import-nastran', help='a NASTRAN SOL 103 deck and its OP2')
+    nastran.add_argument('deck', type=Path, help='the BDF (bulk data) of the SOL 103 run')
+    nastran.add_argument('op2', type=Path, help='its OP2, with the eigenvectors of every grid')
+    nastran.add_argument('--interface', required=True, metavar='GRID[,GRID...]',
+                         help='grid IDs where the appendage is clamped to the body')
+    placement(nastran)
+    nastran.add_argument('--mass', type=Path, metavar='MGG.op4',
+                         help='binary OUTPUT4 file with MGG (default: the deck\'s masses '
+                              'lumped at its grids)')
+    nastran.add_argument('--modes', type=int, metavar='N', help='keep the lowest N modes')
+    nastran.add_argument('--max-frequency', type=float, metavar='HZ',
+                         help='keep the modes at or below HZ')
+    nastran.add_argument('--mass-fraction', type=float, metavar='F',
+                         help='keep the fewest lowest modes that carry F (0..1) of the free '
+                              'mass in every translation')
+    nastran.add_argument('--damping', type=float, help='modal damping ratio [1] (default '
+                         '0.005)')
+    nastran.add_argument('--tip', type=int, metavar='GRID',
+                         help='write a subreflector boom section, GRID the drive centre')
+    nastran.add_argument('--shapes-out', type=Path, metavar='FILE.npz',
+                         help='also write the node shapes (for K_V or K_E)')
+    nastran.set_defaults(run=import_nastran)
+
     flex = sub.add_parser('import-flex42', help='a NASA 42 Flex file')
     flex.add_argument('flex', type=Path)
     placement(flex)
@@ -191,6 +280,10 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    if args.command == 'import-nastran':
+        args.damping_default = args.damping is None
+        if args.damping is None:
+            args.damping = 0.005
     try:
         return args.run(args)
     except (FEDataError, ParameterError, OSError) as exc:
