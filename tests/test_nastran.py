@@ -437,7 +437,8 @@ def test_plate_momenta_agree_with_calculix_on_the_same_plate(plate_runs, tmp_pat
 def test_the_reflector_agrees_across_mystran_the_frame_fe_and_the_import(tmp_path):
     """The 3.5 m reflector of apcs_structures (two hinges) written as a BDF, solved by
     MYSTRAN (4 CBARs per member, lumped), imported, against the built-in frame FE
-    (consistent mass): frequencies within 1.5 %, P and H per mode within 3 % of its norm;
+    (consistent mass): frequencies within 0.2 %, P and H per mode within 0.5 % of its norm
+    (measured: 0.02 %, 0.06 %);
     the interface is the two hinge grids; mass exact."""
     built = structures.reflector()
     model = built.model
@@ -449,12 +450,12 @@ def test_the_reflector_agrees_across_mystran_the_frame_fe_and_the_import(tmp_pat
     reference = frame.modal_set(model, count, origin=built.origin)
     assert imported.mass == pytest.approx(reference.mass, rel=1e-9)
     np.testing.assert_allclose(imported.center_of_mass, reference.center_of_mass, atol=1e-9)
-    np.testing.assert_allclose(imported.frequencies, reference.frequencies, rtol=0.015)
+    np.testing.assert_allclose(imported.frequencies, reference.frequencies, rtol=2e-3)
     for k in range(count):
         both = np.concatenate([reference.P[:, k], reference.H[:, k]])
         mine = np.concatenate([imported.P[:, k], imported.H[:, k]])
         sign = np.sign(mine @ both)
-        assert np.linalg.norm(sign * mine - both) < 0.03 * np.linalg.norm(both), k
+        assert np.linalg.norm(sign * mine - both) < 5e-3 * np.linalg.norm(both), k
 
 
 @needs_mystran

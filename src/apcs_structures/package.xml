@@ -10,6 +10,7 @@
   <exec_depend>apcs_dynamics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <!-- apcs-fe import-nastran: pyNastran 1.4.1 from PyPI (no rosdep key; requirements.txt) -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -26,7 +26,7 @@ out right). P and H are then R^T M Phi with R the rigid-body modes about the ori
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -609,8 +609,3 @@ def grid_shapes(result: NastranImport, grid: int) -> tuple[np.ndarray, np.ndarra
     return (ms.nodes[i] - ms.origin, ms.shapes[6 * i:6 * i + 3].copy(),
             ms.shapes[6 * i + 3:6 * i + 6].copy())
 
-
-def with_damping(result: NastranImport, damping) -> NastranImport:
-    ms = result.modal_set
-    return replace(result, modal_set=replace(ms, damping=np.broadcast_to(
-        np.asarray(damping, dtype=float), (ms.mode_count,)).copy()))
