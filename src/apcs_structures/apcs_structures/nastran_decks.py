@@ -33,6 +33,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .calculix import _local_y
 from .errors import FEModelError, SolverError
 from .frame import FrameModel, validate
 
@@ -49,16 +50,6 @@ class MystranRun(NamedTuple):
     op2: Path
     output4: Path | None
     err: Path
-
-
-def _local_y(p_i, p_j, orientation, where: str) -> np.ndarray:
-    axis = p_j - p_i
-    x = axis / np.linalg.norm(axis)
-    v = np.asarray(orientation, dtype=float)
-    y = v - (v @ x) * x
-    if np.linalg.norm(y) < 1e-9 * max(np.linalg.norm(v), 1e-300):
-        raise FEModelError(f'{where}: orientation {tuple(v)} is parallel to the element axis')
-    return y / np.linalg.norm(y)
 
 
 def write_frame_bdf(model: FrameModel, count: int, path: Path, *, subdivisions: int = 1,
