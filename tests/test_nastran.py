@@ -512,6 +512,7 @@ def test_import_nastran_writes_an_appendage_a_plant_loads_and_42_gets_nonzero_pf
     report = capsys.readouterr().err
     assert '5 of 8 modes kept' in report and 'captured of the free' in report
     assert 'damping 0.005 for every mode (the default' in report
+    assert '|Omega_AR| [' in report and 'R = [0.8, 0.0, 0.5] m' in report
     data = spacecraft()
     data['appendages'] = [yaml.safe_load(entry.read_text())['appendages'][0]]
     app = parse_plant(data).appendages[0]

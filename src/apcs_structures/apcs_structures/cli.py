@@ -142,6 +142,13 @@ def import_nastran(args) -> int:
                      f'{" (the default: NASTRAN modes carry none)" if args.damping_default else ""}'
                      '\n')
     body_origin = _body_origin(args, origin, dcm)
+    from apcs_dynamics.modal import ModalMomenta, coupling_coefficients
+    ms = result.modal_set
+    omega_at, omega_ar = coupling_coefficients(ModalMomenta(ms.P, ms.H), dcm, body_origin)
+    sys.stderr.write(f'  body frame (R = {body_origin.tolist()} m): |Omega_AT| per mode '
+                     f'{np.array2string(np.linalg.norm(omega_at, axis=0), precision=4)} '
+                     f'kg^0.5, |Omega_AR| {np.array2string(np.linalg.norm(omega_ar, axis=0), precision=4)}'
+                     ' kg^0.5 m (Eq. 16, about the body origin)\n')
     source = f'NASTRAN {args.deck}, {args.op2} (apcs-fe import-nastran)'
     if args.shapes_out is not None:
         ms = result.modal_set
