@@ -7,21 +7,24 @@ MPFACTOR, CalculiX and the built-in frame FE (docs/FE.md, section NASTRAN).
 Needs MYSTRAN (scripts/bootstrap installs it) and ccx (scripts/install-ccx). About 30 s.
 """
 import argparse
-import tempfile
 import math
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
+import scipy.integrate
+import scipy.optimize
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from pathlib import Path
-import test_nastran as T
-from fe_decks import nastran_plate_deck, ccx_plate_deck
-from apcs_structures.nastran import import_nastran
-from apcs_structures.nastran_decks import run_mystran, read_mpfactor
-from apcs_structures import frame, structures
-from apcs_structures.calculix import import_calculix, run_ccx, write_deck
-import scipy.integrate, scipy.optimize
+import test_nastran as T  # noqa: E402
+from fe_decks import ccx_plate_deck, nastran_plate_deck  # noqa: E402
+
+from apcs_structures import frame, structures  # noqa: E402
+from apcs_structures.calculix import import_calculix, run_ccx, write_deck  # noqa: E402
+from apcs_structures.nastran import import_nastran  # noqa: E402
+from apcs_structures.nastran_decks import read_mpfactor, run_mystran  # noqa: E402
+
 parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
 parser.add_argument("--out", type=Path, default=None)
 out = parser.parse_args().out or Path(tempfile.mkdtemp(prefix="nastran_agreement_"))

@@ -132,15 +132,15 @@ def import_nastran(args) -> int:
     from .nastran import import_nastran as run_import
     origin = _vector(args.origin, '--origin', 3)
     dcm = _dcm(args.dcm)
-    if args.damping is not None and not (0.0 <= args.damping < 1.0):
-        raise ParameterError(f'--damping {args.damping!r}, expected a ratio in [0, 1)')
+    damping = 0.005 if args.damping is None else args.damping
+    if not 0.0 <= damping < 1.0:
+        raise ParameterError(f'--damping {damping!r}, expected a ratio in [0, 1)')
     result = run_import(args.deck, args.op2, _grid_list(args.interface), origin, args.name,
-                        damping=args.damping, mass=args.mass, count=args.modes,
+                        damping=damping, mass=args.mass, count=args.modes,
                         max_frequency=args.max_frequency, mass_fraction=args.mass_fraction)
     sys.stderr.write(result.report())
-    sys.stderr.write(f'  damping {args.damping:g} for every mode'
-                     f'{" (the default: NASTRAN modes carry none)" if args.damping_default else ""}'
-                     '\n')
+    default = ' (the default: NASTRAN modes carry none)' if args.damping is None else ''
+    sys.stderr.write(f'  damping {damping:g} for every mode{default}\n')
     body_origin = _body_origin(args, origin, dcm)
     from apcs_dynamics.modal import ModalMomenta, coupling_coefficients
     ms = result.modal_set
@@ -151,7 +151,6 @@ def import_nastran(args) -> int:
                      ' kg^0.5 m (Eq. 16, about the body origin)\n')
     source = f'NASTRAN {args.deck}, {args.op2} (apcs-fe import-nastran)'
     if args.shapes_out is not None:
-        ms = result.modal_set
         np.savez(args.shapes_out, grid_ids=result.grid_ids, nodes=ms.nodes - ms.origin,
                  shapes=ms.shapes, frequencies=ms.frequencies,
                  mass_matrix=ms.mass_matrix)
@@ -287,10 +286,6 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
-    if args.command == 'import-nastran':
-        args.damping_default = args.damping is None
-        if args.damping is None:
-            args.damping = 0.005
     try:
         return args.run(args)
     except (FEDataError, ParameterError, OSError) as exc:

@@ -33,6 +33,7 @@ import numpy as np
 
 from apcs_dynamics import modal
 
+from .checks import MIN_OMEGA
 from .errors import FEDataError
 from .modalset import ModalSet
 
@@ -233,14 +234,18 @@ def grid_geometry(model, where: str):
     return ids, positions, axes
 
 
-def _frame_transform(axes: np.ndarray) -> np.ndarray:
-    """T (6N, 6N) with u_cd = T u_basic (block diagonal, orthonormal)."""
+def _to_basic(axes: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Rows of (6N, ...) values given in the grids' CD frames, turned to basic: per grid and
+    per translation / rotation triple, u_basic = A^T u_cd (A's rows are the CD axes)."""
     count = axes.shape[0]
-    transform = np.zeros((6 * count, 6 * count))
-    for i in range(count):
-        for half in (0, 3):
-            transform[6 * i + half:6 * i + half + 3, 6 * i + half:6 * i + half + 3] = axes[i]
-    return transform
+    blocks = values.reshape(count, 2, 3, -1)
+    return np.einsum('gij,gaik->gajk', axes, blocks).reshape(values.shape)
+
+
+def _matrix_to_basic(axes: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """A (6N, 6N) matrix on the CD-frame DOFs as a matrix on the basic ones: T^T M T with
+    u_cd = T u_basic, T block diagonal (applied per block, not as a 6N x 6N product)."""
+    return _to_basic(axes, _to_basic(axes, matrix).T).T
 
 
 # ---------------------------------------------------------------------------------------
@@ -332,8 +337,7 @@ def lumped_mass_matrix(model, ids: np.ndarray, positions: np.ndarray, axes: np.n
                               '(--mass FILE)')
         counts[kind] = counts.get(kind, 0) + 1
     if np.any(scalar_cd):
-        transform = _frame_transform(axes)
-        basic += transform.T @ scalar_cd @ transform
+        basic += _matrix_to_basic(axes, scalar_cd)
     if not counts:
         raise FEDataError(f'{where}: the deck has no mass (no elements with mass, CONM2 or '
                           'CMASS cards)')
@@ -491,9 +495,7 @@ def import_nastran(deck: Path, op2: Path, interface, origin, name: str, damping=
     interface_idx = _interface_indices(interface, ids, where)
     order = np.argsort(op2_ids)
     vectors = vectors[:, order, :]                    # grids ascending, as ids
-    transform = _frame_transform(axes)                # u_cd = T u_basic
-    shapes_cd = vectors.reshape(vectors.shape[0], -1).T            # (6N, n)
-    shapes = transform.T @ shapes_cd
+    shapes = _to_basic(axes, vectors.reshape(vectors.shape[0], -1).T)     # (6N, n)
 
     notes: list[str] = []
     if mass is not None:
@@ -507,7 +509,7 @@ def import_nastran(deck: Path, op2: Path, interface, origin, name: str, damping=
             raise FEDataError(f'{mass}: MGG is {mgg.shape[0]} x {mgg.shape[1]}, expected '
                               f'{6 * ids.size} x {6 * ids.size} (six DOFs of each of the '
                               f'deck\'s {ids.size} grids): not the G-set of this deck')
-        mass_matrix = transform.T @ mgg @ transform
+        mass_matrix = _matrix_to_basic(axes, mgg)
         mass_source = f'MGG of the OUTPUT4 file {mass}'
     else:
         mass_matrix, mass_source = lumped_mass_matrix(model, ids, positions, axes, str(deck))
@@ -520,7 +522,7 @@ def import_nastran(deck: Path, op2: Path, interface, origin, name: str, damping=
                           f'eigenvalue {smallest:.4g}, largest entry {scale:.4g}): a negative '
                           'mass, or a matrix of another model')
 
-    rigid = eigenvalues <= (1e-3) ** 2
+    rigid = eigenvalues <= MIN_OMEGA ** 2
     if np.any(rigid):
         raise FEDataError(f'{where}: rigid-body mode(s) {(np.flatnonzero(rigid) + 1).tolist()} '
                           f'(eigenvalues {np.array2string(eigenvalues[rigid], precision=3)} '
