@@ -4,7 +4,7 @@ References are independent of the code under test where they can be: analytic fi
 mapping values, the controller's matrix form against its step-by-step form, the gain margin
 of the frequency-domain analysis confirmed by time responses of the real controller (the loop
 gain scaled by the margin -1 dB decays, by +1 dB grows), Eq. 22-24 coefficients of the Table 3
-variants against MODEL.md's formulas, and the requirements of the issue (6 dB at the boom
+variants against docs/MODEL.md's formulas, and the requirements of the issue (6 dB at the boom
 resonance, 0.05 deg step settling, 0.015 deg after a 1 N m x 0.4 s body torque).
 """
 
@@ -314,7 +314,7 @@ def test_a_table3_variant_has_the_eq_22_to_24_coefficients_of_its_boom_parameter
     boom = plant.assembly.boom
     sub = plant.params.subreflector
     i_as = np.diag(boom.I_AS)
-    # MODEL.md: Omega_AS = I_AS Phi'_AS (balanced subreflector); K_E = K_B (gamma Phi_AS +
+    # docs/MODEL.md: Omega_AS = I_AS Phi'_AS (balanced subreflector); K_E = K_B (gamma Phi_AS +
     # Phi'_AS) per drive axis; damping zeta
     np.testing.assert_allclose(np.diag(boom.Omega_AS), i_as * case.slope, rtol=1e-12)
     per_axis = sub.gamma * case.displacement + case.slope

@@ -1,4 +1,4 @@
-"""Modal coefficients from FE data (MODEL.md section 1, Eqs. 16-17) on random FE models."""
+"""Modal coefficients from FE data (docs/MODEL.md section 1, Eqs. 16-17) on random FE models."""
 
 import numpy as np
 import pytest

@@ -58,7 +58,7 @@ def test_fig7_quick_locates_the_zero_and_the_pole_of_eqs_18_19(fig7_claims):
     assert len(values['antiresonances_rad_s']) == 1 and len(values['resonances_rad_s']) == 1
     np.testing.assert_allclose(values['antiresonances_rad_s'][0], W_E, rtol=0.01)
     np.testing.assert_allclose(values['resonances_rad_s'][0], coupled_frequency(), rtol=0.01)
-    np.testing.assert_allclose(coupled_frequency(), 7.047, rtol=1e-4)       # MODEL.md
+    np.testing.assert_allclose(coupled_frequency(), 7.047, rtol=1e-4)       # docs/MODEL.md
     assert fig7_claims['fig7.antiresonance'].agrees and fig7_claims['fig7.resonance'].agrees
 
 
@@ -148,7 +148,7 @@ def test_fig9_quick_rings_at_the_closed_loop_boom_pole_next_to_the_locked_mirror
     fit = fig9_claims['fig9.vibration'].values['fit']
     np.testing.assert_allclose(fit['frequency'], reference['boom'].imag, rtol=1e-4)
     np.testing.assert_allclose(fit['sigma'], -reference['boom'].real, rtol=1e-2)
-    np.testing.assert_allclose(reference['locked'], 2.296, atol=5e-4)          # MODEL.md
+    np.testing.assert_allclose(reference['locked'], 2.296, atol=5e-4)          # docs/MODEL.md
     # the drive holds the mirror: the ringing is nearer the locked than the free-mirror mode,
     # and nowhere near the bare boom's 3.12 rad/s
     assert abs(fit['frequency'] - reference['locked']) < abs(fit['frequency'] - reference['free'])

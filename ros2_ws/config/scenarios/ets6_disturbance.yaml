@@ -1,4 +1,4 @@
-# The default ETS-VI scenario (MODEL.md section 4): a 0.05 deg ADCS step command at 1 s (the
+# The default ETS-VI scenario (docs/MODEL.md section 4): a 0.05 deg ADCS step command at 1 s (the
 # paper's Fig. 9 step, on the flight-like plant), then, once it has settled, the paper's
 # "reasonable disturbance torque" of 1 N m for 0.4 s about body x at 10 s. The step comes
 # first so that its settling is not measured through the paddle vibration the disturbance

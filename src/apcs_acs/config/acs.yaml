@@ -26,7 +26,7 @@
     # integrator is conditionally stable: a lower gain margin of about -22 dB results.
     ki: [0.1601476, 0.02929175, 0.1644999]
     # [N m] per axis: reaction wheel torque of the class flown on 2 t GEO satellites of the era
-    # (0.1-0.2 N m). The 1 N m, 0.4 s disturbance of MODEL.md needs less than 0.05 N m.
+    # (0.1-0.2 N m). The 1 N m, 0.4 s disturbance of docs/MODEL.md needs less than 0.05 N m.
     torque_limit: [0.2, 0.2, 0.2]
     # [rad/s], [1]: second-order roll-off low-pass w^2 / (s^2 + 2 zeta w s + w^2) (Tustin,
     # prewarped at w) on the PID output. 0.25 rad/s (0.04 Hz) is 3.3 times the crossover and

@@ -5,5 +5,5 @@ antenna pointing mechanism (APM) motor torques from the RF sensor's beam pointin
 measured APM drive angles and the pointing command, with state passed in and out explicitly; it
 uses NumPy only, never rclpy or a message package. The ROS 2 adapter under ``apcs_adcs/ros/``
 runs it as the ``adcs`` process: it subscribes to ``sensors/rf``, ``sensors/apm`` and
-``adcs/command`` and publishes ``adcs/torque`` (docs INTERFACES.md).
+``adcs/command`` and publishes ``adcs/torque`` (docs/INTERFACES.md).
 """

@@ -5,8 +5,8 @@ angle sensor's drive angles ``theta`` (apm_az, apm_el) [rad] and the commanded t
 ``cmd`` (x, y) [rad]. Output: the APM motor torques ``u`` (apm_az, apm_el) [N m], applied over
 [kT, (k+1)T) (docs/LOCKSTEP.md: the command acts at the time of the measurements it used).
 
-Beam to drive axes (MODEL.md Eq. 24: beam = K_B theta_AS + ...): the beam error relative to the
-target, mapped to drive angles, is
+Beam to drive axes (docs/MODEL.md Eq. 24: beam = K_B theta_AS + ...): the beam error relative to
+the target, mapped to drive angles, is
 
     e = K_B^-1 (rf - cmd)                                   [rad of drive angle]
 

@@ -1,4 +1,4 @@
-"""The topics of the contract (INTERFACES.md) and their message types, for recording."""
+"""The topics of the contract (docs/INTERFACES.md) and their message types, for recording."""
 
 CONTRACT_TOPICS = {   # relative to the namespace unless absolute
     '/clock': 'rosgraph_msgs/msg/Clock',

@@ -1,4 +1,4 @@
-"""Assembly of the coupled rigid-flexible equations of motion (MODEL.md sections 1-2).
+"""Assembly of the coupled rigid-flexible equations of motion (docs/MODEL.md sections 1-2).
 
 Generalised velocities nu = [omega (free rotation axes), v (free translation axes),
 xi_dot of each appendage, eta_dot of the boom, theta_AS_dot of each drive axis]; generalised
@@ -147,7 +147,7 @@ class Assembly:
 
 
 def assemble(params: PlantParams) -> Assembly:
-    """Assemble M, D, K, B and the beam output of a plant (MODEL.md Eq. 13, 21-24).
+    """Assemble M, D, K, B and the beam output of a plant (docs/MODEL.md Eq. 13, 21-24).
 
     Raises:
         ParameterError: if the mass matrix is not positive definite.

@@ -114,7 +114,7 @@ def state_space(asm: Assembly) -> StateSpace:
 
 
 def output_matrix(asm: Assembly) -> tuple[np.ndarray, Channels]:
-    """C over x = [q, nu] for the named outputs (MODEL.md Eq. 24 for 'beam')."""
+    """C over x = [q, nu] for the named outputs (docs/MODEL.md Eq. 24 for 'beam')."""
     nq, nv = asm.nq, asm.nv
     rows: list[np.ndarray] = []
     groups: dict[str, tuple[slice, tuple[str, ...]]] = {}

@@ -1,4 +1,4 @@
-"""Modal coefficients from FE data (MODEL.md section 1, paper Eqs. 1-3, 16, 17).
+"""Modal coefficients from FE data (docs/MODEL.md section 1, paper Eqs. 1-3, 16, 17).
 
 A flexible appendage is described by interface-fixed (cantilevered), mass-normalised modes.
 From the FE mass matrix M, the node coordinates and the mode shapes Phi, the modal momentum

@@ -26,7 +26,7 @@ DEFAULT_BODY_SENSITIVITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 @dataclass(frozen=True)
 class BodyParams:
-    """Rigid main body; mass properties are those of the whole spacecraft (MODEL.md J)."""
+    """Rigid main body; mass properties are those of the whole spacecraft (docs/MODEL.md J)."""
 
     dofs: tuple[str, ...]
     mass: float                      # [kg]
@@ -46,7 +46,7 @@ class BodyParams:
 
 @dataclass(frozen=True)
 class AppendageParams:
-    """Multipoint-connected flexible appendage (MODEL.md section 1)."""
+    """Multipoint-connected flexible appendage (docs/MODEL.md section 1)."""
 
     name: str
     kind: str
@@ -74,7 +74,7 @@ class DriveAxis:
 
 @dataclass(frozen=True)
 class SubreflectorParams:
-    """Flexible boom with an APM-driven rigid subreflector at its tip (MODEL.md section 2)."""
+    """Flexible boom with an APM-driven rigid subreflector at its tip (docs/MODEL.md section 2)."""
 
     name: str
     axes: tuple[DriveAxis, ...]

@@ -1,6 +1,6 @@
 """Fig. 7: apparatus 1's transfer function theta_E / T_E, analytic against measured.
 
-Analytic: Eq. 20 (MODEL.md section 3, the s^2 of the rigid double integrator mended) with the
+Analytic: Eq. 20 (docs/MODEL.md section 3, the s^2 of the rigid double integrator mended) with the
 Table 1 numbers, zeros +-j w_e = 4.540 rad/s, poles 0, 0 and +-j w_e / sqrt(1 - Omega_e^2/I_e)
 = 7.047 rad/s.
 

@@ -409,7 +409,7 @@ def import_calculix(job: Path, origin, name: str, damping=0.0,
                     mass: MassProperties | None = None, *, mass_set: str | None = None,
                     rigid_threshold: float = 1e-2, normalisation_tolerance: float = 1e-4,
                     drop_rigid_modes: bool = False) -> ModalSet:
-    """A ModalSet from the results of a ccx ``*FREQUENCY`` step (MODEL.md section 1).
+    """A ModalSet from the results of a ccx ``*FREQUENCY`` step (docs/MODEL.md section 1).
 
     Args:
         job: the job (``.inp``, ``.dat`` or no suffix); reads <job>.dat, and <job>.frd

@@ -1,7 +1,7 @@
 """Checks of FE modal data from any source (the frame solver, CalculiX, NASA 42, NASTRAN).
 
 ``check_fe_modes`` raises FEDataError, naming the value and what was expected, for the ways
-imported interface-fixed modal data goes wrong before it reaches P and H (MODEL.md section 1):
+imported interface-fixed modal data goes wrong before it reaches P and H (docs/MODEL.md section 1):
 
 - sizes: nodes (N, 3), mass matrix (6N, 6N), shapes (6N, n), omega (n,);
 - non-finite values anywhere;

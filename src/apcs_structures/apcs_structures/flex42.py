@@ -6,7 +6,7 @@ body's analysis nodes in a "Node" file ("Node File Name"). docs/FLEX42.md gives 
 read in 42's ``Source/42init.c`` (``InitFlexModes``, ``InitNodes``) and how the coupling
 matrices enter 42's equations of motion (``Source/42dynamics.c``).
 
-Mapping onto apcs (MODEL.md section 1, Eq. 16), for the 42 body frame B taken as our body
+Mapping onto apcs (docs/MODEL.md section 1, Eq. 16), for the 42 body frame B taken as our body
 frame: 42's Pf is Omega_AT and 42's Hf is Omega_AR, both about B's origin (42's reference
 point with ``REFPT_JOINT``), once the modal coordinates are mass-normalised. Hence
 

@@ -1,7 +1,7 @@
 """ModalSet: the interface-fixed modal data of one flexible appendage.
 
 The currency between the FE model (``frame``), the importers (``calculix``, ``flex42``), the
-exporters and the plant file. Quantities (MODEL.md section 1):
+exporters and the plant file. Quantities (docs/MODEL.md section 1):
 
 - ``frequencies`` w_k [rad/s] and ``damping`` zeta_k [1], (n,);
 - ``P`` (3, n) [kg^0.5], modal momentum sum m_i phi_i;

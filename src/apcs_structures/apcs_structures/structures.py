@@ -1,6 +1,6 @@
 """Representative ETS-VI appendages as frame models (``frame.FrameModel``).
 
-The paper gives no structural data (MODEL.md section 4). The sizes and masses below follow
+The paper gives no structural data (docs/MODEL.md section 4). The sizes and masses below follow
 tools/derive_ets6_plant.py (its header gives the public figures and the reasoning); docs/FE.md
 tabulates them. Each builder returns a ``Structure``: the FrameModel (interface nodes clamped)
 plus the node groups and the numbers it was built from.
