@@ -18,7 +18,7 @@ import sys
 import pytest
 
 from apcs_bags.bag import read_raw
-from launching import REPO, launch, write_system
+from launching import BIN, REPO, launch, write_system
 
 DURATION = 20.0
 SYSTEMS = {
@@ -206,7 +206,7 @@ def test_ctrl_c_stops_the_engine_cleanly_with_the_bag_closed(tmp_path):
     import os
     import signal
     import time
-    command = [str(REPO / '.venv/bin/apcs-launch'), str(SYSTEMS['ets6']), '--engine',
+    command = [str(BIN / 'apcs-launch'), str(SYSTEMS['ets6']), '--engine',
                'inprocess', '--record', str(tmp_path / 'bag')]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                text=True, env={**os.environ, 'PYTHONUNBUFFERED': '1'})
