@@ -7,15 +7,19 @@
   <maintainer email="apcs-dev@example.org">apcs developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>apcs_acs</exec_depend>
+  <exec_depend>apcs_adcs</exec_depend>
+  <exec_depend>apcs_bags</exec_depend>
   <exec_depend>apcs_common</exec_depend>
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>apcs_dynamics</exec_depend>
+  <exec_depend>apcs_sensors</exec_depend>
+
   <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

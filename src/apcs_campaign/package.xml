@@ -7,17 +7,20 @@
   <maintainer email="apcs-dev@example.org">apcs developers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>apcs_common</exec_depend>
-  <exec_depend>apcs_bringup</exec_depend>
-  <exec_depend>apcs_bags</exec_depend>
-  <exec_depend>apcs_dynamics</exec_depend>
   <exec_depend>apcs_adcs</exec_depend>
+  <exec_depend>apcs_bags</exec_depend>
+  <exec_depend>apcs_bringup</exec_depend>
+  <exec_depend>apcs_common</exec_depend>
+  <exec_depend>apcs_dynamics</exec_depend>
+
+  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-dask</exec_depend>
-  <exec_depend>python3-distributed</exec_depend>
+
+  <!-- Pip only (no rosdep key in ros/rosdistro rosdep/python.yaml): dask and distributed
+       (dask[distributed], the cluster the campaigns run on) and pyarrow (the Parquet results
+       table), pinned in requirements.txt; install them with pip -r requirements.txt. -->
 
   <test_depend>python3-pytest</test_depend>
 

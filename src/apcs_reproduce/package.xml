@@ -7,15 +7,18 @@
   <maintainer email="apcs-dev@example.org">apcs developers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>apcs_dynamics</exec_depend>
-  <exec_depend>apcs_structures</exec_depend>
   <exec_depend>apcs_adcs</exec_depend>
   <exec_depend>apcs_bags</exec_depend>
   <exec_depend>apcs_bringup</exec_depend>
   <exec_depend>apcs_campaign</exec_depend>
+  <exec_depend>apcs_common</exec_depend>
+  <exec_depend>apcs_dynamics</exec_depend>
+  <exec_depend>apcs_structures</exec_depend>
+
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 
