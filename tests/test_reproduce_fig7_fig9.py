@@ -84,7 +84,7 @@ def test_fig7_quick_measured_response_follows_eqs_18_19_where_coherent(fig7_clai
 # -- Fig. 9 -------------------------------------------------------------------------------------
 def own_loop() -> dict:
     """Eqs. 22-24 (state [xi, thAS, xi', thAS']) held by ZOH at T, with the PD law of
-    MIRROR_PD.md: w_k = a w_{k-1} + (1 - a)(th_k - th_{k-1}) / T,
+    src/apcs_adcs/MIRROR_PD.md: w_k = a w_{k-1} + (1 - a)(th_k - th_{k-1}) / T,
     u_k = kp (c_k - th_k) - kd w_k."""
     gains = yaml.safe_load(CONTROLLER.read_text())['/**']['ros__parameters']
     T, kp, kd = gains['period'], gains['kp'], gains['kd']

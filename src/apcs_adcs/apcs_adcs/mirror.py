@@ -30,8 +30,9 @@ from .errors import MeasurementError, ParameterError
 
 NODE_NAME = 'mirror_pd'
 
-# The design for apparatus 2 (MIRROR_PD.md "Design"): I_AS = 5.0e-4 kg m^2 (Table 2), k_p = 0
-# (plants/apparatus2.yaml), closed-loop drive pair wn = 2 pi rad/s, zeta = 0.7.
+# The design for apparatus 2 (src/apcs_adcs/MIRROR_PD.md "Design"): I_AS = 5.0e-4 kg m^2
+# (Table 2), k_p = 0 (plants/apparatus2.yaml), closed-loop drive pair wn = 2 pi rad/s,
+# zeta = 0.7.
 DESIGN_INERTIA = 5.0e-4            # [kg m^2] I_AS, Table 2
 DESIGN_STIFFNESS = 0.0             # [N m/rad] k_p, plants/apparatus2.yaml
 DESIGN_FREQUENCY = 2.0 * math.pi   # [rad/s] wn of the drive pair (1 Hz)
