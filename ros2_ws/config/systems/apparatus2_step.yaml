@@ -2,8 +2,9 @@
 #   apcs-launch ros2_ws/config/systems/apparatus2_step.yaml --duration 60 --record out/a2
 # dynamics (plants/apparatus2.yaml: the boom's first mode and the driven mirror, Eqs. 22-24,
 # exact ZOH at 1 ms) -> sensors (the mirror's drive angle, and the beam of Eq. 24 as the
-# paper's autocollimator saw it) -> mirror_pd (PD on the drive angle, src/apcs_adcs/
-# MIRROR_PD.md) -> dynamics; the scenario gives the step. Everything at 100 Hz, lock-step.
+# paper's autocollimator saw it) -> mirror_pd (PD on the drive angle,
+# src/apcs_adcs/MIRROR_PD.md) -> dynamics; the scenario gives the step. Everything at
+# 100 Hz, lock-step.
 apcs_system: 1
 name: apparatus2_step
 description: apparatus 2, mirror drive PD, 0.05 deg step command, for Fig. 9

@@ -48,7 +48,7 @@ SETTLING_TOLERANCE = 0.05     # settled: within 5 % of the step
 SETTLING_TARGET = 4.0         # [s] stated requirement on the 5 % settling time
 DISTURBANCE_NM = 1.0          # body torque pulse of the requirement [N m] ...
 DISTURBANCE_S = 0.4           # ... lasting [s]
-POINTING_LIMIT_DEG = 0.015    # beam error bound after the disturbance [deg] (MODEL.md 4)
+POINTING_LIMIT_DEG = 0.015    # beam error bound after the disturbance [deg] (docs/MODEL.md 4)
 GAIN_MARGIN_TARGET = 6.0      # [dB] at the boom resonance, nominal parameters
 
 

@@ -1,8 +1,8 @@
 """Fig. 11: pointing deviation caused by the 3.5 m main reflector's vibration under a 1 N m,
 0.4 s body torque, against the reflector's rigidity.
 
-The deviation is the main reflector's own share of the beam pointing error, K_V xi (MODEL.md
-section 2, Fig. 10): xi the reflector's modal coordinates, K_V its beam sensitivity from the
+The deviation is the main reflector's own share of the beam pointing error, K_V xi
+(docs/MODEL.md section 2, Fig. 10): xi the reflector's modal coordinates, K_V its beam sensitivity from the
 plant file. Rigidity: every stiffness of the reflector (dish and its two-point support) is
 scaled by s. The interface-fixed, mass-normalised mode shapes are then unchanged (K Phi = M Phi
 w^2 still holds with w^2 scaled by s), so P, H and K_V stay and the frequencies scale by
@@ -40,7 +40,7 @@ from .distributed import CONFIG, launch
 REFLECTOR = 'main_reflector'
 TORQUE_NM = 1.0
 DURATION_S = 0.4
-BUDGET_DEG = 0.001               # MODEL.md section 4: main reflectors' share < 0.001 deg
+BUDGET_DEG = 0.001               # docs/MODEL.md section 4: main reflectors' share < 0.001 deg
 FAR_BELOW = 0.5                  # "far below": at most half the budget at nominal rigidity
 PLANT = CONFIG / 'plants' / 'ets6.yaml'
 SYSTEM = CONFIG / 'systems' / 'ets6.yaml'
