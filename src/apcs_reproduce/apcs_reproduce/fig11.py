@@ -2,8 +2,8 @@
 0.4 s body torque, against the reflector's rigidity.
 
 The deviation is the main reflector's own share of the beam pointing error, K_V xi
-(docs/MODEL.md section 2, Fig. 10): xi the reflector's modal coordinates, K_V its beam sensitivity from the
-plant file. Rigidity: every stiffness of the reflector (dish and its two-point support) is
+(docs/MODEL.md section 2, Fig. 10): xi the reflector's modal coordinates, K_V its beam
+sensitivity from the plant file. Rigidity: every stiffness of the reflector (dish and its two-point support) is
 scaled by s. The interface-fixed, mass-normalised mode shapes are then unchanged (K Phi = M Phi
 w^2 still holds with w^2 scaled by s), so P, H and K_V stay and the frequencies scale by
 sqrt(s): the sweep is exact, with no FE re-run.
