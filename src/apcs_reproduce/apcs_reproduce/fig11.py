@@ -1,12 +1,12 @@
 """Fig. 11: pointing deviation caused by the 3.5 m main reflector's vibration under a 1 N m,
 0.4 s body torque, against the reflector's rigidity.
 
-The deviation is the main reflector's own share of the beam pointing error, K_V xi
-(docs/MODEL.md section 2, Fig. 10): xi the reflector's modal coordinates, K_V its beam
-sensitivity from the plant file. Rigidity: every stiffness of the reflector (dish and its two-point support) is
-scaled by s. The interface-fixed, mass-normalised mode shapes are then unchanged (K Phi = M Phi
-w^2 still holds with w^2 scaled by s), so P, H and K_V stay and the frequencies scale by
-sqrt(s): the sweep is exact, with no FE re-run.
+The deviation is the main reflector's own share of the beam pointing error, K_V xi (docs/MODEL.md
+section 2, Fig. 10): xi the reflector's modal coordinates, K_V its beam sensitivity from the plant
+file. Rigidity: every stiffness of the reflector (dish and its two-point support) is scaled by s.
+The interface-fixed, mass-normalised mode shapes are then unchanged (K Phi = M Phi w^2 still holds
+with w^2 scaled by s), so P, H and K_V stay and the frequencies scale by sqrt(s): the sweep is
+exact, with no FE re-run.
 
 The loop is the representative ETS-VI plant (``plants/ets6.yaml``) under the real ADCS
 controller with the stand-in ACS PD closed on the body (``apcs_adcs.loop.AcsPd``), held by ZOH
