@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Derive the representative ETS-VI plant file ``ros2_ws/config/plants/ets6.yaml``.
 
-The paper (MODEL.md section 4) gives no flight values for ETS-VI's masses, inertias or
+The paper (docs/MODEL.md section 4) gives no flight values for ETS-VI's masses, inertias or
 frequencies. This script builds a representative set from a few public figures (about 2 t in
 geostationary orbit, a bus of about 3 x 2 x 2.8 m, a 30 m solar paddle span, a 3.5 m main
 reflector connected at two points, zero-momentum three-axis control), the paper's Table 3
@@ -731,7 +731,7 @@ def pulse_response(M: np.ndarray, K: np.ndarray, D: np.ndarray, outputs: np.ndar
 
 
 def mass_matrix(J, m, com, apps, boom: BoomModel, sub: Subreflector, axes, boom_origin):
-    """Generalised mass matrix over [omega, v, xi..., eta, theta_AS] (MODEL.md)."""
+    """Generalised mass matrix over [omega, v, xi..., eta, theta_AS] (docs/MODEL.md)."""
     n_app = sum(a['P'].shape[1] for a in apps)
     n_b, n_a = boom.modes.shape[1], axes.shape[1]
     size = 6 + n_app + n_b + n_a
