@@ -1,5 +1,7 @@
 """The topics of the contract (docs/INTERFACES.md) and their message types, for recording."""
 
+from apcs_common.core import HEADERLESS_TYPES
+
 CONTRACT_TOPICS = {   # relative to the namespace unless absolute
     '/clock': 'rosgraph_msgs/msg/Clock',
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
@@ -17,7 +19,7 @@ CONTRACT_TOPICS = {   # relative to the namespace unless absolute
     'adcs/command': 'geometry_msgs/msg/Vector3Stamped',
     'disturbance/torque': 'geometry_msgs/msg/Vector3Stamped',
 }
-HEADERLESS = {'std_msgs/msg/Float64MultiArray'}
+HEADERLESS = HEADERLESS_TYPES      # types whose CDR does not lead with a stamp
 
 
 def absolute(topic: str, namespace: str) -> str:

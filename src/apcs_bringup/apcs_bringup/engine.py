@@ -33,7 +33,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
-from apcs_common.core import Core, Diagnostic, diagnostic_bytes
+from apcs_common.core import Core, Diagnostic, StatusBoard, diagnostic_bytes
 from apcs_common.errors import ApcsError, ConfigurationError
 from apcs_common.lockstep import Log
 from apcs_common.params import Parameters, resolve
@@ -174,6 +174,9 @@ class Engine:
         self._bag = None
         self._recorded: dict[str, bool] = {}      # absolute topic -> headerless
         self._latest_clock = 0
+        # the statuses each node republishes at 1 Hz of simulated time, as over DDS (recorded)
+        self._boards = {core: StatusBoard(core.name, core.outputs)
+                        for core in self.cores.values()}
         if record is not None:
             self._open_bag(Path(record), storage, writer)
 
@@ -305,6 +308,10 @@ class Engine:
                     self.log(core.name, item.level, item.message)
             elif isinstance(item, Log) and self.log is not None:
                 self.log(core.name, item.level, item.text)
+        if self._bag is not None:
+            statuses = self._boards[core].after(items)
+            if statuses is not None:
+                self._record('/diagnostics', statuses)
 
     # -- recording ---------------------------------------------------------------------------
     def _record(self, topic: str, data: bytes) -> None:

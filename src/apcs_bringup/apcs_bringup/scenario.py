@@ -171,12 +171,13 @@ class ScenarioCore(TickCore):
 
     def __init__(self, params, name: str | None = None, namespace: str = '/'):
         super().__init__(name, namespace)
+        # every parameter declared before any is refused (the --help lists them all)
         path = params.get('scenario_file', '', 'scenario file (YAML)', '')
+        tick_topic = params.get('tick_topic', '/clock', "topic it ticks on: '/clock' or a "
+                                'truth topic (Vector3Stamped)', '')
         if not isinstance(path, str) or not path:
             raise ConfigurationError(f'parameter scenario_file = {path!r}; expected a path')
         self.scenario = load_scenario(path)
-        tick_topic = params.get('tick_topic', '/clock', "topic it ticks on: '/clock' or a "
-                                'truth topic (Vector3Stamped)', '')
         if not isinstance(tick_topic, str) or not tick_topic:
             raise ConfigurationError(f'parameter tick_topic = {tick_topic!r}; expected a topic')
         kind = CLOCK if tick_topic == '/clock' else VECTOR3

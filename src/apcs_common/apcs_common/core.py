@@ -6,7 +6,9 @@ carries) and the current wall time, and returns what to do: a list of *items*, e
 - ``(topic, data)``: publish these CDR bytes on this topic (relative to the node's namespace
   unless it starts with ``/``);
 - a :class:`Diagnostic`: publish it on ``/diagnostics`` (a transport encodes it with
-  ``wire.diagnostic_array``, one status per item) and log it at its level;
+  ``wire.diagnostic_array``, one status per item) and log it at its level; the transport also
+  republishes the latest status of each name at each whole second of simulated time
+  (:class:`StatusBoard`);
 - a :class:`Log`: a line in the node's log only.
 
 A transport delivers every message of a core's ``inputs`` to ``receive``, publishes what comes
@@ -28,19 +30,74 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from . import wire
-from .lockstep import Diagnostic, Log, TickGate, format_time, period_ns  # noqa: F401 (items)
+from .lockstep import (NS_PER_S, Diagnostic, Log, TickGate, format_time,  # noqa: F401 (items)
+                       period_ns)
 
 CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
 _LITTLE_ENDIAN = b'\x00\x01'          # XCDR1 little endian, what rmw_fastrtps sends
 DIAGNOSTICS = '/diagnostics'
 
 
-def diagnostic_bytes(node_name: str, diagnostic: Diagnostic) -> bytes:
-    """The CDR of the DiagnosticArray of one status, as every transport publishes it."""
+HEADERLESS_TYPES = frozenset({'std_msgs/msg/Float64MultiArray'})
+"""Message types of the contract whose CDR does not lead with a stamp (no header)."""
+REPUBLISH_NS = NS_PER_S     # diagnostic_updater's period: 1 s (here of simulated time)
+
+
+def _status(node_name: str, diagnostic: Diagnostic) -> tuple:
     values = [(str(k), str(v)) for k, v in (diagnostic.values or {}).items()]
-    return wire.diagnostic_array(diagnostic.t_ns, [(
-        diagnostic.level, f'{node_name}: {diagnostic.name}', diagnostic.message, node_name,
-        values)])
+    return (diagnostic.level, f'{node_name}: {diagnostic.name}', diagnostic.message, node_name,
+            values)
+
+
+def diagnostic_bytes(node_name: str, diagnostic: Diagnostic) -> bytes:
+    """The CDR of the DiagnosticArray of one status, as every transport publishes it: status
+    name '<node>: <name>', hardware_id the node's name (the name it runs under)."""
+    return wire.diagnostic_array(diagnostic.t_ns, [_status(node_name, diagnostic)])
+
+
+class StatusBoard:
+    """The latest status of each name a node has published, republished at 1 Hz of simulated
+    time as diagnostic_updater republishes its statuses (so that an aggregator never shows
+    them stale): every transport hands it each list of items its core returned (``after``),
+    and publishes the DiagnosticArray it returns, after those items.
+
+    Simulated time is that of the node's own outputs: the stamp of the last stamped message
+    of a list (every apcs output but truth/modes is stamped; the ticks of /clock). The first
+    list whose stamp reaches the next whole second gives one DiagnosticArray stamped with it,
+    holding the latest status of every name (in the order the names first appeared). This
+    follows the computation only, never a clock of the transport, so the three transports
+    republish the same statuses at the same stamps, and no other message changes.
+
+    Args:
+        node_name: the node's name (as in ``diagnostic_bytes``).
+        outputs: the core's outputs (topic -> message type).
+    """
+
+    def __init__(self, node_name: str, outputs: dict[str, str]):
+        self.node_name = node_name
+        self._stamped = frozenset(topic for topic, kind in outputs.items()
+                                  if kind not in HEADERLESS_TYPES)
+        self._latest: dict[str, Diagnostic] = {}
+        self._due = REPUBLISH_NS
+
+    def after(self, items) -> bytes | None:
+        """Note the statuses among ``items``; the DiagnosticArray to publish after them (the
+        latest statuses, when their stamp reaches the next whole second), or None."""
+        last = None
+        for item in items:
+            if type(item) is tuple:
+                if item[0] in self._stamped:
+                    last = item[1]
+            elif isinstance(item, Diagnostic):
+                self._latest[item.name] = item
+        if last is None or not self._latest:
+            return None
+        t_ns = wire.leading_stamp(last)
+        if t_ns < self._due:
+            return None
+        self._due = (t_ns // REPUBLISH_NS + 1) * REPUBLISH_NS
+        return wire.diagnostic_array(t_ns, [_status(self.node_name, d)
+                                            for d in self._latest.values()])
 
 
 def stamp_of(type_name: str) -> Callable[[Any], int]:

@@ -3,7 +3,7 @@ source a node's core declares its parameters through.
 
 A core (``apcs_common.core``) asks for each of its parameters by name, with its default, a
 description and a unit (``source.get(...)``). Under rclpy the source declares a ROS parameter
-(``apcs_common.ros.params.NodeParameters``); without ROS (the in-process engine, tests,
+(``apcs_common.ros.core_node.NodeParameters``); without ROS (the in-process engine, tests,
 campaigns) it is a :class:`Parameters` over values resolved as a ROS 2 node resolves them:
 parameter files first (in order), then the system file's ``parameters``, then ``--set``
 (:func:`resolve`). The same declarations serve both, so a node computes the same thing from the
@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import array
 import difflib
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import yaml
 
-from .errors import ParameterError
+from .errors import ApcsError, ParameterError
 from .yamlfile import read_mapping
 
 ROS_KEYS = frozenset({'use_sim_time'})
@@ -34,6 +34,35 @@ class Declared(NamedTuple):
     default: Any
     description: str
     unit: str
+    kind: str = ''          # its ROS type when the default does not tell (an empty list)
+
+    @property
+    def type(self) -> str:
+        """The parameter's type as ROS 2 names it (``double``, ``string[]``, ...): ``kind``
+        if given, else the default's (:func:`type_of`)."""
+        return self.kind or type_of(self.default)
+
+
+def type_of(value: Any) -> str:
+    """The ROS 2 parameter type of a value: ``bool``, ``integer``, ``double``, ``string`` or
+    an array of one of them (``double[]``; a list of integers and floats is ``double[]``, an
+    empty list ``array``)."""
+    if isinstance(value, bool):
+        return 'bool'
+    if isinstance(value, int):
+        return 'integer'
+    if isinstance(value, float):
+        return 'double'
+    if isinstance(value, str):
+        return 'string'
+    if isinstance(value, (list, tuple, array.array)):
+        kinds = {type_of(v) for v in value}
+        if not kinds:
+            return 'array'
+        if kinds == {'integer', 'double'}:
+            return 'double[]'
+        return f'{kinds.pop()}[]' if len(kinds) == 1 else 'array'
+    return type(value).__name__
 
 
 def flatten(mapping: Mapping, prefix: str = '') -> dict[str, Any]:
@@ -148,8 +177,11 @@ class Parameters:
         self.where = where
         self.declared: dict[str, Declared] = {}
 
-    def get(self, name: str, default: Any, description: str = '', unit: str = '') -> Any:
-        self.declared[name] = Declared(name, default, description, unit)
+    def get(self, name: str, default: Any, description: str = '', unit: str = '',
+            kind: str = '') -> Any:
+        """The value given for ``name``, else ``default``; ``kind``: the ROS type when the
+        default does not tell it (an empty list: ``double[]``, ``string[]``)."""
+        self.declared[name] = Declared(name, default, description, unit, kind)
         return plain(self.values.get(name, default))
 
     def given(self, name: str) -> bool:
@@ -166,3 +198,28 @@ class Parameters:
             hint = f'; did you mean {close[0]!r}?' if close else ''
             raise ParameterError(f'{self.where}: unknown parameter {name!r}{hint} (declared: '
                                  f'{", ".join(sorted(self.declared))})')
+
+
+def collect(build: Callable[[Parameters], Any], values: Mapping[str, Any] | None = None
+            ) -> tuple[list[Declared], str | None]:
+    """The parameters that ``build(source)`` (a core's constructor) declares, in order,
+    without running anything: a :class:`Parameters` over ``values`` (none: every default)
+    records the declarations. A core declares all its parameters before it refuses any (the
+    rule of every apcs core), so a configuration it refuses (the defaults of a node that needs
+    a file) still gives the whole list; the refusal is returned as its message (None: the
+    core was built). With ``values`` that the core refuses, what the defaults declare is added
+    to what was declared before the refusal."""
+    declared, refused = _declared(build, values)
+    if refused is not None and values:
+        for name, item in _declared(build, None)[0].items():
+            declared.setdefault(name, item)
+    return list(declared.values()), refused
+
+
+def _declared(build, values) -> tuple[dict[str, Declared], str | None]:
+    source = Parameters(values)
+    try:
+        build(source)
+    except ApcsError as exc:
+        return source.declared, str(exc)
+    return source.declared, None

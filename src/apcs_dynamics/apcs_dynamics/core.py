@@ -163,10 +163,10 @@ class DynamicsCore(Core):
         periods = _numbers('input_periods', p(
             'input_periods', [], 'period of each required input (apcs-launch derives them '
             "from the publishers; empty: each topic's default, acs/torque 0.1, the others "
-            '0.01)', 's'))
+            '0.01)', 's', kind='double[]'))
         limits = _numbers('input_limits', p(
             'input_limits', [], "largest |value| of each input (empty: each topic's default, "
-            'acs/torque 10, adcs/torque 1, disturbance/torque 100)', 'N m'))
+            'acs/torque 10, adcs/torque 1, disturbance/torque 100)', 'N m', kind='double[]'))
         if not periods:
             periods = tuple(DEFAULT_INPUTS.get(topic, (0.01, 0))[0] for topic in topics)
         if not limits:
@@ -179,11 +179,11 @@ class DynamicsCore(Core):
                                              "'stop'", ''), ('hold', 'stop'))
         observers = _strings('wait_for_nodes', p(
             'wait_for_nodes', [], 'nodes (e.g. the recorder) that must subscribe to every '
-            'truth topic before t = 0 is left', ''))
+            'truth topic before t = 0 is left', '', kind='string[]'))
         progress = _strings('progress_topics', p(
             'progress_topics', [], 'topics (rosgraph_msgs/Clock) on which observers report '
             'the time they have processed; the run waits for them (docs/LOCKSTEP.md '
-            'section 6)', ''))
+            'section 6)', '', kind='string[]'))
         window = seconds_to_ns(_number('progress_window', p(
             'progress_window', 0.5, 'largest lead over the progress topics', 's')),
             'progress_window')

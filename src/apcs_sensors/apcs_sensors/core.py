@@ -72,10 +72,13 @@ class SensorsCore(Core):
         values = {}
         for spec in PARAMETERS:
             unit = kind.unit if spec.unit == AXIS_UNIT else spec.unit
+            default = defaults[spec.name]
             values[spec.name] = params.get(
-                f'{kind.name}.{spec.name}', defaults[spec.name],
+                f'{kind.name}.{spec.name}', default,
                 f'{kind.title} ({axes}): {spec.description}; {spec.constraint}',
-                '' if unit == '1' else unit)
+                '' if unit == '1' else unit,
+                # the one empty list, dropout, is a list of times
+                kind='double[]' if isinstance(default, list) and not default else '')
         return values
 
     def start(self, now: float) -> list:

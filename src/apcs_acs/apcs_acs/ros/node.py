@@ -13,6 +13,9 @@ from ..core import AcsCore
 class AcsNode(CoreNode):
     CORE = AcsCore
     NAMESPACE = '/apcs'
+    SUMMARY = ('The attitude controller (ACS): one body control torque (acs/torque) per tick '
+               'of its period from sensors/attitude and sensors/gyro (three-axis PID with '
+               'roll-off, notch, torque limits and anti-windup).')
 
 
 main = main_of(AcsNode)

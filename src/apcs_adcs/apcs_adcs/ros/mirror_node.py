@@ -13,6 +13,9 @@ from ..core import MirrorPdCore
 class MirrorPdNode(CoreNode):
     CORE = MirrorPdCore
     NAMESPACE = '/apcs'
+    SUMMARY = ("Apparatus 2's mirror drive PD: one torque (adcs/torque, on the joint 'joint') "
+               'per tick of its period from sensors/apm and adcs/command '
+               '(src/apcs_adcs/MIRROR_PD.md).')
 
 
 main = main_of(MirrorPdNode)

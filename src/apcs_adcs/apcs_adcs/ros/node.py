@@ -13,6 +13,8 @@ from ..core import AdcsCore
 class AdcsNode(CoreNode):
     CORE = AdcsCore
     NAMESPACE = '/apcs'
+    SUMMARY = ('The antenna drive controller (ADCS): one APM torque (adcs/torque) per tick of '
+               'its period from sensors/rf, sensors/apm and adcs/command.')
 
 
 main = main_of(AdcsNode)

@@ -22,18 +22,21 @@ from __future__ import annotations
 import importlib
 from collections import deque
 
-from rcl_interfaces.msg import ParameterDescriptor
+from typing import NamedTuple
+
 from rclpy.qos import HistoryPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 
-from apcs_common.errors import ConfigurationError
 from apcs_common import wire
+from apcs_common.errors import ApcsError, ConfigurationError
+from apcs_common.nodehelp import NodeHelp
 from apcs_common.ros import local_bus
+from apcs_common.ros.core_node import NodeParameters
 from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
-from apcs_common.ros.runner import run_node
+from apcs_common.ros.runner import NodeConfigurationError, run_node
 
-from ..bag import BagWriter, header_stamp
+from ..bag import STORAGES, BagWriter, header_stamp
 from ..writer_process import BagWriterProcess
 from ..topics import CONTRACT_TOPICS, HEADERLESS, absolute
 
@@ -44,43 +47,68 @@ WRITERS = ('auto', 'inline', 'process')
 FLUSH_NS = 100_000_000      # a 'process' writer gets what was recorded every 0.1 s simulated
 
 
+class RecorderSettings(NamedTuple):
+    output: str
+    storage: str
+    writer: str                 # 'auto', 'inline' or 'process'
+    headerless_every: int
+
+
+def recorder_settings(params, name: str = 'recorder', namespace: str = '/') -> RecorderSettings:
+    """The recorder's parameters, declared through a parameter source (``apcs_common.params``;
+    the node's, or the one ``--help`` reads), every one before any is refused."""
+    output = params.get('output', '', 'bag folder to create', '')
+    storage = params.get('storage', 'mcap', "'mcap' or 'sqlite3'", '')
+    writer = params.get('writer', 'auto', "'inline', 'process' (a child process writes the "
+                        "bag) or 'auto' ('process' when composed on an in-process bus)", '')
+    every = params.get('headerless_every', 1, 'a message without a header is published on '
+                       'every n-th /clock tick (truth.modes_period / clock_period)', '')
+    if not isinstance(output, str) or not output:
+        given = 'is empty' if output == '' else f'{output!r}'
+        raise ConfigurationError(f'parameter output {given}; expected a bag folder path')
+    if storage not in STORAGES:
+        raise ConfigurationError(f'parameter storage {storage!r}; expected one of '
+                                 f'{list(STORAGES)}')
+    if writer not in WRITERS:
+        raise ConfigurationError(f'parameter writer {writer!r}; expected one of {WRITERS}')
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ConfigurationError(f'parameter headerless_every {every!r}; expected an '
+                                 'integer >= 1')
+    return RecorderSettings(output, storage, writer, every)
+
+
 class RecorderNode(BusNode):
+    SUMMARY = ('The recorder: writes every contract topic to a rosbag2 bag (MCAP by default) '
+               'as it is published (serialised, unchanged), stamped with simulated time.')
+
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
-        output = self.declare_parameter('output', '', ParameterDescriptor(
-            description='bag folder to create')).value
-        storage = self.declare_parameter('storage', 'mcap', ParameterDescriptor(
-            description="'mcap' or 'sqlite3'")).value
-        writer = self.declare_parameter('writer', 'auto', ParameterDescriptor(
-            description="'inline', 'process' (a child process writes the bag) or 'auto' "
-            "('process' when composed on an in-process bus)")).value
-        if not output:
-            raise ConfigurationError('parameter output is empty; expected a bag folder path')
-        if writer not in WRITERS:
-            raise ConfigurationError(f'parameter writer {writer!r}; expected one of {WRITERS}')
+        self._bag = None                      # none yet: a refused node has nothing to close
+        self._headerless: dict[str, tuple[int, deque]] = {}   # topic -> (count, waiting)
+        try:
+            output, storage, writer, every = recorder_settings(
+                NodeParameters(self), self.get_name(), self.get_namespace())
+        except ApcsError as exc:
+            raise NodeConfigurationError(self, exc) from None
         if writer == 'auto':
             writer = 'process' if local_bus.current() is not None else 'inline'
-        every = self.declare_parameter('headerless_every', 1, ParameterDescriptor(
-            description='a message without a header is published on every n-th /clock tick '
-            '(truth.modes_period / clock_period)')).value
-        if not isinstance(every, int) or every < 1:
-            raise ConfigurationError(f'parameter headerless_every {every!r}; expected an '
-                                     'integer >= 1')
         namespace = self.get_namespace()
         topics = {absolute(topic, namespace): msgtype for topic, msgtype in CONTRACT_TOPICS.items()}
-        if writer == 'process':
-            self._bag = BagWriterProcess(output, storage, topics)
-        else:
-            self._bag = BagWriter(output, storage)
-            for name, msgtype in topics.items():
-                self._bag.add_topic(name, msgtype)
+        try:
+            if writer == 'process':
+                self._bag = BagWriterProcess(output, storage, topics)
+            else:
+                self._bag = BagWriter(output, storage)
+                for name, msgtype in topics.items():
+                    self._bag.add_topic(name, msgtype)
+        except ApcsError as exc:            # the output folder exists already, ...
+            raise NodeConfigurationError(self, f'parameter output: {exc}') from None
         self._flushed = 0 if writer == 'process' else None
         self._latest_clock = 0
         self._every = every
         self._pairing: bool | None = None     # known at the first /clock: stamped 0 or not
         self._clocks: list[int] = []          # /clock stamps not yet paired with every topic
         self._clock_base = 0                  # index of _clocks[0] among all /clock messages
-        self._headerless: dict[str, tuple[int, deque]] = {}   # topic -> (count, waiting)
         for topic, msgtype in CONTRACT_TOPICS.items():
             name = absolute(topic, namespace)
             qos = DIAGNOSTICS_QOS if topic == '/diagnostics' else RECORDER_QOS
@@ -160,6 +188,8 @@ class RecorderNode(BusNode):
             self._clock_base += drop
 
     def destroy_node(self):
+        if self._bag is None:
+            return super().destroy_node()
         for topic, (count, waiting) in self._headerless.items():
             while waiting:                       # their /clock never came: the latest one
                 self._bag.write(topic, self._latest_clock, waiting.popleft())
@@ -170,7 +200,10 @@ class RecorderNode(BusNode):
 
 
 def main(args=None) -> int:
-    return run_node(RecorderNode, args)
+    return run_node(RecorderNode, args, node_help=main.node_help)
+
+
+main.node_help = NodeHelp(RecorderNode.SUMMARY, 'recorder', '/', recorder_settings)
 
 
 if __name__ == '__main__':

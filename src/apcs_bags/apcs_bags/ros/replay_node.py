@@ -31,6 +31,7 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
            clock: bool, start_delay: float = 1.0) -> int:
     ensure_dds_environment()
     import rclpy
+    from rclpy.executors import SingleThreadedExecutor
     from rosgraph_msgs.msg import Clock
 
     from apcs_common.ros.convert import time_msg
@@ -38,6 +39,14 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
 
     rclpy.init()
     node = rclpy.create_node('replay')
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+
+    def wait(seconds: float) -> None:
+        """Sleep, serving the node's services (parameters) meanwhile."""
+        deadline = time.monotonic() + seconds
+        while (left := deadline - time.monotonic()) > 0:
+            executor.spin_once(timeout_sec=left)
     count = 0
     try:
         publishers = {}
@@ -55,12 +64,12 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
                     publisher = node.create_publisher(message_class(msgtype), name, qos)
                     publishers[name] = publisher
             if wall0 is None:
-                time.sleep(start_delay)          # let readers match before the first message
+                wait(start_delay)                # let readers match before the first message
                 wall0 = time.monotonic() - stamp * 1e-9 / rate if rate > 0 else 0.0
             if rate > 0:
                 delay = wall0 + stamp * 1e-9 / rate - time.monotonic()
                 if delay > 0:
-                    time.sleep(delay)
+                    wait(delay)
             if clock_pub is not None and topic != '/clock' and stamp > last_clock \
                     and '/clock' not in (topics or ['/clock']):
                 clock_pub.publish(Clock(clock=time_msg(stamp)))
@@ -68,8 +77,9 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
                 last_clock = stamp
             publisher.publish(bytes(data))
             count += 1
-        time.sleep(0.5)                           # let reliable writers deliver the last ones
+        wait(0.5)                                 # let reliable writers deliver the last ones
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     print(f'apcs-replay: published {count} messages from {bag}', flush=True)
@@ -77,7 +87,9 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog='apcs-replay', description=__doc__.split('\n')[0])
+    parser = argparse.ArgumentParser(
+        prog='apcs-replay', description=__doc__.split('\n')[0],
+        epilog="The node 'replay' declares no ROS parameters: these options configure it.")
     parser.add_argument('bag', help='bag folder')
     parser.add_argument('--rate', type=float, default=1.0,
                         help='bag seconds per wall second (0: as fast as possible)')

@@ -18,8 +18,10 @@ from __future__ import annotations
 import importlib
 import json
 import sys
+import tempfile
 
 from apcs_common.ros import local_bus
+from apcs_common.rosargs import normalised
 from apcs_common.ros.runner import run_nodes
 
 
@@ -36,8 +38,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f'{len(specs)} nodes on the in-process bus, DDS for '
           f'{"every message" if mode == "always" else "matched outside readers only"}',
           flush=True)
-    return run_nodes([(spec['name'], lambda spec=spec: load_class(spec['component'])(
-        cli_args=spec['args'])) for spec in specs])
+    with tempfile.TemporaryDirectory(prefix='apcs-params-') as folder:
+        # each node's arguments as a process's are (rcl refuses a list of ints and floats)
+        return run_nodes([(spec['name'], lambda spec=spec: load_class(spec['component'])(
+            cli_args=normalised(spec['args'], folder))) for spec in specs])
 
 
 if __name__ == '__main__':

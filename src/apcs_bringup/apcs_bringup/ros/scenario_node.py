@@ -9,6 +9,9 @@ from ..scenario import ScenarioCore
 
 class ScenarioNode(CoreNode):
     CORE = ScenarioCore
+    SUMMARY = ('The scenario: disturbance/torque and adcs/command (the timed events of '
+               "scenario_file) at every tick of the scenario's period, ticking on /clock or "
+               'on tick_topic.')
 
 
 main = main_of(ScenarioNode)

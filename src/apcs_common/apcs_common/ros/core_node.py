@@ -4,8 +4,12 @@
 validates, so an integer where a double is expected is accepted), subscribes raw to the core's
 inputs with the lock-step QoS, publishes what the core returns (CDR bytes as they are; a
 ``Diagnostic`` as a DiagnosticArray on ``/diagnostics``, also logged at its level; a ``Log``
-in the log), calls the core's ``poll`` on a steady-clock timer, and leaves the process's spin
-(``runner.run_nodes``) once the core sets ``exit_code``. Everything else is the core's.
+in the log; the latest statuses again at each whole second of simulated time,
+``core.StatusBoard``), calls the core's ``poll`` on a steady-clock timer, and leaves the
+process's spin (``runner.run_nodes``) once the core sets ``exit_code``. A core that refuses
+its parameters raises ``runner.NodeConfigurationError`` (the runner logs it through the
+node's logger, so /rosout has it). ``main_of`` gives the console script, with ``--help``
+from the core's own declarations (``apcs_common.nodehelp``). Everything else is the core's.
 """
 
 from __future__ import annotations
@@ -18,13 +22,15 @@ from typing import Any
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 
-from ..core import Core, Diagnostic, diagnostic_bytes
+from ..core import Core, Diagnostic, StatusBoard, diagnostic_bytes
+from ..errors import ApcsError
 from ..lockstep import Log
-from ..params import plain
+from ..nodehelp import NodeHelp
+from ..params import Declared, plain
 from .local_bus import BusNode
 from .log import log_at
 from .qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
-from .runner import run_node
+from .runner import NodeConfigurationError, run_node
 
 
 @functools.cache
@@ -40,10 +46,16 @@ class NodeParameters:
     def __init__(self, node):
         self._node = node
 
-    def get(self, name: str, default: Any, description: str = '', unit: str = '') -> Any:
+    def get(self, name: str, default: Any, description: str = '', unit: str = '',
+            kind: str = '') -> Any:
         text = f'{description} [{unit}]' if unit else description
+        kind = Declared(name, default, description, unit, kind).type
+        constraints = [f'type: {kind}' + (' (an integer is accepted)' if 'double' in kind
+                                          else '')]
+        if unit:
+            constraints.append(f'unit: {unit}')
         descriptor = ParameterDescriptor(description=text, read_only=True, dynamic_typing=True,
-                                         additional_constraints=f'unit: {unit}' if unit else '')
+                                         additional_constraints='; '.join(constraints))
         default = list(default) if isinstance(default, tuple) else default
         return plain(self._node.declare_parameter(name, default, descriptor).value)
 
@@ -55,12 +67,18 @@ class CoreNode(BusNode):
 
     CORE: type[Core] = Core
     NAMESPACE: str | None = None
+    SUMMARY = ''                # one paragraph for --help (default: the class's docstring)
+    NOTES = ''                  # more for --help (e.g. parameters that depend on others)
 
     def __init__(self, **kwargs):
         if self.NAMESPACE is not None:
             kwargs = {'namespace': self.NAMESPACE, **kwargs}
         super().__init__(self.CORE.NAME, **kwargs)
-        self.core = self.make_core(NodeParameters(self))
+        try:
+            self.core = self.make_core(NodeParameters(self))
+        except ApcsError as exc:
+            raise NodeConfigurationError(self, exc) from None
+        self._board = StatusBoard(self.get_name(), self.core.outputs)
         self._pubs = {topic: self.create_publisher(message_class(kind), topic, LOCKSTEP_QOS)
                       for topic, kind in self.core.outputs.items()}
         self._diagnostics = self.create_publisher(message_class(
@@ -89,7 +107,8 @@ class CoreNode(BusNode):
             self.emit(self.core.poll(time.monotonic()))
 
     def emit(self, items) -> None:
-        """Publish and log what the core returned, in order."""
+        """Publish and log what the core returned, in order; then the latest statuses if a
+        whole second of simulated time has passed."""
         for item in items:
             if type(item) is tuple:
                 self.publish(*item)
@@ -99,6 +118,9 @@ class CoreNode(BusNode):
                     log_at(self.get_logger(), item.level, item.message)
             elif isinstance(item, Log):
                 log_at(self.get_logger(), item.level, item.text)
+        statuses = self._board.after(items)
+        if statuses is not None:
+            self._diagnostics.publish(statuses)
 
     def publish(self, topic: str, data: bytes) -> None:
         publisher = self._pubs.get(topic)
@@ -109,8 +131,21 @@ class CoreNode(BusNode):
         publisher.publish(data)
 
 
+def node_help(node_class: type[CoreNode]) -> NodeHelp:
+    """What ``--help`` says of a core node: its parameters are those its core declares (the
+    core's constructor, called as the node calls it, with a recording source)."""
+    core = node_class.CORE
+    summary = node_class.SUMMARY or ' '.join(
+        (node_class.__doc__ or core.__doc__ or '').strip().split('\n\n')[0].split())
+    return NodeHelp(summary, core.NAME, node_class.NAMESPACE or '/',
+                    lambda params, name, namespace: core(params, name=name,
+                                                         namespace=namespace),
+                    node_class.NOTES)
+
+
 def main_of(node_class: type[CoreNode]):
-    """The ``main()`` of a node's console script."""
+    """The ``main()`` of a node's console script (``main.node_help``: its ``--help``)."""
     def main(args: list[str] | None = None) -> int:
-        return run_node(node_class, args)
+        return run_node(node_class, args, node_help=main.node_help)
+    main.node_help = node_help(node_class)
     return main

@@ -1,39 +1,98 @@
-"""``main()`` of every apcs node: DDS environment, init, spin, clean shutdown."""
+"""``main()`` of every apcs node: ``--help``, DDS environment, init, spin, clean shutdown.
+
+- ``-h`` / ``--help`` (among the program's arguments, not the ROS ones) prints the node's help
+  (``apcs_common.nodehelp``: usage and every parameter its core declares) and exits 0, before
+  the DDS environment is set or rclpy initialised.
+- The ROS arguments go through ``apcs_common.rosargs.normalised`` (the integers of a list of
+  floats written as floats, which rcl would refuse) before rcl reads them; arguments rcl still
+  refuses give a one-line error and exit status 2.
+- A node whose parameters are refused (``NodeConfigurationError``) logs the error through its
+  own rclpy logger, so that /rosout carries it as well as the console, keeps its /rosout
+  writer up until a reader has had time to take it (at most ``ROSOUT_LINGER_S``), and the
+  process exits with status 2.
+"""
 
 from __future__ import annotations
 
 import sys
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 from ..environment import ensure_dds_environment
-from ..errors import ApcsError
+from ..errors import ApcsError, ConfigurationError
+from ..nodehelp import NodeHelp
+from ..nodehelp import text as help_text
+from ..rosargs import normalised, wants_help
 
 EXIT_CONFIGURATION = 2
 LINGER_S = 0.5
+ROSOUT_LINGER_S = 2.0     # a refused node waits at most this long for a /rosout reader
+ROSOUT_DELIVERY_S = 0.3   # and this long once one is there (reliable, transient local)
 
 
-def run_node(factory: Callable, args: list[str] | None = None) -> int:
+class NodeConfigurationError(ConfigurationError):
+    """A node refused its parameters while it exists (so its logger reaches /rosout).
+
+    Args:
+        node: the node (created, not yet spinning).
+        error: the refusal.
+    """
+
+    def __init__(self, node, error: Exception | str):
+        super().__init__(str(error))
+        self.node = node
+
+
+def run_node(factory: Callable, args: list[str] | None = None,
+             node_help: NodeHelp | None = None) -> int:
     """Create the node made by ``factory()`` and spin it on an EventsExecutor until Ctrl-C,
     SIGTERM or until the node asks to stop (``node.exit_code`` set).
 
+    ``args``: the command line after the program's name (None: ``sys.argv[1:]``). With
+    ``node_help``, ``-h`` / ``--help`` prints it and returns 0 without starting anything.
     A configuration error at start-up is logged and gives exit status 2.
     """
-    return run_nodes([('', factory)], args)
+    argv = sys.argv[1:] if args is None else list(args)
+    if node_help is not None and wants_help(argv):
+        prog = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else node_help.name
+        try:
+            sys.stdout.write(help_text(prog, node_help, argv))
+        except ApcsError as exc:
+            print(f'{prog}: error: {exc}', file=sys.stderr)
+            return EXIT_CONFIGURATION
+        return 0
+    return run_nodes([('', factory)], argv)
 
 
 def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = None) -> int:
     """Several nodes in one process on one EventsExecutor (a component container): spin until
     one of them sets ``exit_code`` (its status is returned) or Ctrl-C / SIGTERM; then linger so
-    that reliable writers deliver their last messages."""
+    that reliable writers deliver their last messages.
+
+    ``args``: the process's command line after the program's name (None: ``sys.argv[1:]``)."""
+    with tempfile.TemporaryDirectory(prefix='apcs-params-') as folder:
+        argv = normalised(sys.argv[1:] if args is None else list(args), folder)
+        return _run(factories, argv)
+
+
+def _run(factories: list[tuple[str, Callable]], argv: list[str]) -> int:
     ensure_dds_environment()
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+    RCLError = rclpy_implementation.RCLError
 
     from .local_bus import current
     bus = current()
-    rclpy.init(args=args)
+    try:
+        rclpy.init(args=[sys.argv[0] if sys.argv else 'apcs', *argv])
+    except RCLError as exc:
+        print(f'[apcs] error: ROS could not start (the ROS arguments or environment): '
+              f'{one_line(exc)}', file=sys.stderr, flush=True)
+        return EXIT_CONFIGURATION
     nodes = []
 
     def finished():
@@ -42,11 +101,18 @@ def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = No
     try:
         executor = EventsExecutor()
         for label, factory in factories:
+            where = f'{label}: ' if label else ''
             try:
                 node = factory()
+            except NodeConfigurationError as exc:
+                report_refusal(exc.node, exc)
+                return EXIT_CONFIGURATION
             except ApcsError as exc:
-                where = f'{label}: ' if label else ''
                 print(f'[apcs] {where}configuration error: {exc}', file=sys.stderr, flush=True)
+                return EXIT_CONFIGURATION
+            except RCLError as exc:
+                print(f'[apcs] {where}error: the ROS arguments are refused: {one_line(exc)}',
+                      file=sys.stderr, flush=True)
                 return EXIT_CONFIGURATION
             nodes.append(node)
             executor.add_node(node)
@@ -75,3 +141,31 @@ def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = No
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
+
+
+def one_line(error: Exception) -> str:
+    """An rcl error's text on one line."""
+    return ' '.join(str(error).split())
+
+
+def report_refusal(node, error: Exception) -> None:
+    """Log a node's refused configuration through its logger (console and /rosout), keep the
+    node until a /rosout reader has had time to take the message (the rosout writer is
+    reliable and transient local: a reader that matches while it exists gets it), then
+    destroy it. Ctrl-C cuts the wait short."""
+    node.get_logger().error(f'configuration error: {error}')
+    start = time.monotonic()
+    seen = None
+    try:
+        while True:
+            now = time.monotonic()
+            if seen is None and node.count_subscribers('/rosout') > 0:
+                seen = now
+            if now - start >= ROSOUT_LINGER_S or (seen is not None
+                                                  and now - seen >= ROSOUT_DELIVERY_S):
+                break
+            time.sleep(0.05)
+    except KeyboardInterrupt:
+        return
+    finally:
+        node.destroy_node()

@@ -19,6 +19,9 @@ from ..core import DynamicsCore
 
 class DynamicsNode(CoreNode):
     CORE = DynamicsCore
+    SUMMARY = ('The dynamics: integrates the plant of plant_file, owns simulated time (/clock) '
+               'and publishes the truth (truth/*), in lock-step with its command inputs '
+               '(docs/LOCKSTEP.md).')
 
     def __init__(self, **kwargs):
         self._sets_own_clock = False
