@@ -125,11 +125,7 @@ EXEC_DEPEND_REASONS: dict[tuple[str, str], str] = {}
 
 # Uses left undeclared on purpose, each with its reason: (package, key) -> why. Declaring them
 # would close a dependency cycle, which colcon cannot order.
-UNDECLARED_REASONS: dict[tuple[str, str], str] = {
-    ('apcs_adcs', 'apcs_bringup'):
-        'apcs-adcs-design reads its default plant from package://apcs_bringup/config/plants/'
-        'ets6.yaml, only when no --plant is given; apcs_bringup runs apcs_adcs nodes',
-}
+UNDECLARED_REASONS: dict[tuple[str, str], str] = {}
 
 TYPE_NAME = re.compile(r'^([a-z][a-z0-9_]*)/(?:msg|srv|action)/[A-Z][A-Za-z0-9]*$')
 COMPONENT = re.compile(r'^(apcs_[a-z0-9_]+)(?:\.[A-Za-z_][A-Za-z0-9_]*)*:[A-Za-z_][A-Za-z0-9_]*$')

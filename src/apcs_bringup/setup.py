@@ -4,9 +4,15 @@ pip puts the console scripts in the environment's bin; colcon, honouring setup.c
 install/apcs_bringup/lib/apcs_bringup/ where ros2 run looks.
 """
 
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'apcs_bringup'
+# config/ and launch/ are links to the workspace's ros2_ws/config and ros2_ws/launch: the
+# systems, scenarios and campaigns, installed in this package's share (apcs_common.resources
+# finds them there, or in the source tree); the plants are apcs_dynamics'
+CONFIG = ('systems', 'scenarios', 'campaigns')
 
 setup(
     name=package_name,
@@ -15,6 +21,9 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+        *[('share/' + package_name + '/config/' + name, sorted(glob(f'config/{name}/*.*')))
+          for name in CONFIG],
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -4,6 +4,8 @@ pip puts the console scripts in the environment's bin; colcon, honouring setup.c
 install/apcs_dynamics/lib/apcs_dynamics/ where ros2 run looks.
 """
 
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'apcs_dynamics'
@@ -15,6 +17,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        # the plant files (config/plants links to the workspace's ros2_ws/config/plants)
+        ('share/' + package_name + '/config/plants', sorted(glob('config/plants/*.yaml'))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -9,7 +9,7 @@ nodes:
     executable: apcs-dynamics
     component: apcs_dynamics.ros.node:DynamicsNode
     parameters:
-      plant_file: ../plants/apparatus1.yaml
+      plant_file: package://apcs_dynamics/config/plants/apparatus1.yaml
       input_topics: ['disturbance/torque']
       input_limits: [1.0]
   - name: scenario

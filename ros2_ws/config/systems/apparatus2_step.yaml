@@ -16,7 +16,7 @@ nodes:
     executable: apcs-dynamics
     component: apcs_dynamics.ros.node:DynamicsNode
     parameters:
-      plant_file: ../plants/apparatus2.yaml
+      plant_file: package://apcs_dynamics/config/plants/apparatus2.yaml
       step: 0.001
       integrator: zoh
       input_topics: ['adcs/torque']
@@ -36,7 +36,7 @@ nodes:
   - name: mirror_pd
     executable: apcs-mirror-pd
     component: apcs_adcs.ros.mirror_node:MirrorPdNode
-    params_file: ../../../src/apcs_adcs/config/mirror_pd.yaml
+    params_file: package://apcs_adcs/config/mirror_pd.yaml
   - name: scenario
     executable: apcs-scenario
     component: apcs_bringup.ros.scenario_node:ScenarioNode

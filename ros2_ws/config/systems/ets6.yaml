@@ -14,7 +14,7 @@ nodes:
     executable: apcs-dynamics
     component: apcs_dynamics.ros.node:DynamicsNode
     parameters:
-      plant_file: ../plants/ets6.yaml
+      plant_file: package://apcs_dynamics/config/plants/ets6.yaml
       step: 0.001
       integrator: zoh
       input_topics: ['acs/torque', 'adcs/torque', 'disturbance/torque']
@@ -27,11 +27,11 @@ nodes:
   - name: acs
     executable: apcs-acs
     component: apcs_acs.ros.node:AcsNode
-    params_file: ../../../src/apcs_acs/config/acs.yaml
+    params_file: package://apcs_acs/config/acs.yaml
   - name: adcs
     executable: apcs-adcs
     component: apcs_adcs.ros.node:AdcsNode
-    params_file: ../../../src/apcs_adcs/config/adcs.yaml
+    params_file: package://apcs_adcs/config/adcs.yaml
   - name: scenario
     executable: apcs-scenario
     component: apcs_bringup.ros.scenario_node:ScenarioNode

@@ -31,7 +31,6 @@ import dataclasses
 import json
 import math
 import sys
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -446,19 +445,15 @@ def plot_loops(plant, params: AcsParams, path, lock_drive: bool = True) -> None:
     plt.close(figure)
 
 
-def _default_params_file() -> Path:
-    """config/acs.yaml of the source tree (editable install), else of the installed share."""
-    source = Path(__file__).resolve().parents[1] / 'config' / 'acs.yaml'
-    return source if source.exists() else Path(sys.prefix) / 'share/apcs_acs/config/acs.yaml'
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog='apcs-acs-design',
         description='Margins of the ACS loops on a linear plant (src/apcs_acs/README.md).')
-    parser.add_argument('plant', help='plant file, e.g. ros2_ws/config/plants/ets6.yaml')
-    parser.add_argument('--params', default=str(_default_params_file()),
-                        help='ROS 2 parameter file of the acs node (default: %(default)s)')
+    parser.add_argument('plant', help='plant file, e.g. ros2_ws/config/plants/ets6.yaml or '
+                        'package://apcs_dynamics/config/plants/ets6.yaml')
+    parser.add_argument('--params', default='package://apcs_acs/config/acs.yaml',
+                        help='ROS 2 parameter file of the acs node, a path or '
+                        'package://<pkg>/<path> (default: %(default)s)')
     parser.add_argument('--paddle-angles', type=float, nargs='+', default=[0.0, 90.0],
                         metavar='DEG', help='solar array drive angles to analyse [deg]')
     parser.add_argument('--drive', choices=('locked', 'free'), default='locked',
@@ -469,11 +464,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--plot', metavar='PNG', help='write a Bode plot of the loops')
     args = parser.parse_args(argv)
     from apcs_common.errors import ApcsError
+    from apcs_common.resources import locate
     from apcs_dynamics.plant import Plant
 
     try:
-        plant = Plant.from_file(args.plant)
-        params = load_params_file(args.params)
+        plant = Plant.from_file(locate(args.plant))
+        params = load_params_file(locate(args.params))
         cases = {}
         for angle in args.paddle_angles:
             turned = Plant(rotate_paddles(plant.params, math.radians(angle)))

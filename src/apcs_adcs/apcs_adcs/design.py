@@ -33,15 +33,27 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from apcs_common.resources import locate
+
 from .errors import DesignError
 from .loop import (RESONANCE_HALF_WIDTH, AcsPd, LoopTransfer, Margins, boom_pole,
                    discrete_plant, margins)
 from .params import AXES, BEAM_AXES, AdcsParams, load_params_file
 from .simulation import simulate, step_metrics
 
-REPO = Path(__file__).resolve().parents[3]
-DEFAULT_PLANT = REPO / 'ros2_ws' / 'config' / 'plants' / 'ets6.yaml'
-DEFAULT_PARAMS = Path(__file__).resolve().parents[1] / 'config' / 'adcs.yaml'
+# the defaults, found wherever the packages are installed (apcs_common.resources)
+DEFAULT_PLANT = 'package://apcs_dynamics/config/plants/ets6.yaml'
+DEFAULT_PARAMS = 'package://apcs_adcs/config/adcs.yaml'
+
+
+def default_plant() -> Path:
+    """The representative ETS-VI plant file (apcs_dynamics' share)."""
+    return locate(DEFAULT_PLANT)
+
+
+def default_params() -> Path:
+    """The adcs node's parameter file (this package's share)."""
+    return locate(DEFAULT_PARAMS)
 
 STEP_DEG = 0.05               # command step of the requirement [deg]
 SETTLING_TOLERANCE = 0.05     # settled: within 5 % of the step
@@ -279,12 +291,13 @@ def sensitivity_at_modes(plant, params: AdcsParams, highest: float = 10.0,
 
 # -- the report ---------------------------------------------------------------------------------
 
-def report(plant_path: str | Path = DEFAULT_PLANT, params: AdcsParams | None = None,
+def report(plant_path: str | Path | None = None, params: AdcsParams | None = None,
            with_table3: bool = True, with_performance: bool = True) -> dict[str, Any]:
     """Everything the README quotes, as plain data."""
+    plant_path = default_plant() if plant_path is None else locate(plant_path)
     data = load_plant_data(plant_path)
     plant = plant_from_data(data, plant_path)
-    params = load_params_file(DEFAULT_PARAMS) if params is None else params
+    params = load_params_file(default_params()) if params is None else params
     out: dict[str, Any] = {'plant': str(plant_path), 'params': params.to_mapping(),
                            'margins': {}}
     for label, acs in (('free body', None), ('ACS PD', AcsPd())):

@@ -9,6 +9,8 @@ import json
 import sys
 from pathlib import Path
 
+from apcs_common.resources import locate
+
 from .design import (DEFAULT_PARAMS, DEFAULT_PLANT, design_params, load_plant_data, markdown,
                      plant_from_data, report)
 from .errors import ApcsError
@@ -20,9 +22,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog='apcs-adcs-design',
         description='Margins, Table 3 gain changes and closed-loop figures of the ADCS.')
-    parser.add_argument('--plant', type=Path, default=DEFAULT_PLANT, help='plant file')
-    parser.add_argument('--params', type=Path, default=DEFAULT_PARAMS,
-                        help='ADCS parameter file (ROS 2 params format)')
+    parser.add_argument('--plant', default=DEFAULT_PLANT,
+                        help='plant file (a path or package://<pkg>/<path>; default %(default)s)')
+    parser.add_argument('--params', default=DEFAULT_PARAMS,
+                        help='ADCS parameter file, ROS 2 params format (a path or '
+                        'package://<pkg>/<path>; default %(default)s)')
     parser.add_argument('--design', action='store_true',
                         help='use the gains design_params() computes for the plant instead')
     parser.add_argument('--json', type=Path, help='also write the report as JSON here')
@@ -33,6 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from apcs_dynamics.errors import ApcsError as DynamicsError
     try:
+        args.plant, args.params = locate(args.plant), locate(args.params)
         if args.design:
             params = design_params(plant_from_data(load_plant_data(args.plant), args.plant))
         else:

@@ -31,7 +31,6 @@ import argparse
 import dataclasses
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -43,6 +42,7 @@ from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
 from apcs_common.errors import ApcsError, ConfigurationError
 from apcs_common.lockstep import seconds_to_ns
 from apcs_common.params import resolve
+from apcs_common.resources import find_executable, system_file
 
 from .system import NodeSpec, System, load_system
 
@@ -185,7 +185,8 @@ def with_recorder(system: System, output: Path, storage: str,
     values, which the recorder's pairing of truth/modes with /clock takes into account)."""
     recorder = NodeSpec('recorder', 'apcs-record', 'apcs_bags.ros.recorder_node:RecorderNode',
                         (), {'output': str(output), 'storage': storage,
-                             'headerless_every': headerless_every(system, extra)})
+                             'headerless_every': headerless_every(system, extra)},
+                        package='apcs_bags')
     nodes = []
     for spec in system.nodes:
         if spec.name == 'dynamics':   # the run does not start before the recorder listens
@@ -208,20 +209,6 @@ def only(system: System, names: list[str]) -> System:
     return dataclasses.replace(system, nodes=keep,
                                containers={k: v for k, v in containers.items() if v},
                                elsewhere=system.elsewhere + elsewhere)
-
-
-def resolve_executable(name: str) -> str:
-    """A console script beside this Python (the virtual environment), else on PATH."""
-    beside = Path(sys.executable).parent / name
-    if Path(name).is_absolute():
-        return name
-    if beside.exists():
-        return str(beside)
-    found = shutil.which(name)
-    if found is None:
-        raise ApcsError(f'executable {name!r} not found beside {sys.executable} nor on PATH '
-                        '(is its package installed? scripts/bootstrap installs them)')
-    return found
 
 
 def choose_domain_id() -> int:
@@ -260,7 +247,7 @@ def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> lis
     commands = []
     for spec in system.nodes:
         if spec.name not in in_container:
-            commands.append((spec.name, [resolve_executable(spec.executable), *spec.args,
+            commands.append((spec.name, [find_executable(spec.executable, spec.package), *spec.args,
                                          *spec.ros_args(system.namespace, extra.get(spec.name))]))
     for label, members in containers.items():
         nodes = []
@@ -428,7 +415,8 @@ def _stop(processes: list[Process]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='apcs-launch', description=__doc__.split('\n')[0])
-    parser.add_argument('system', help='system description (YAML)')
+    parser.add_argument('system', help='system description: a YAML file, or the name of an '
+                        'installed one (ets6, apparatus1_chirp, apparatus2_step)')
     parser.add_argument('--duration', type=float, help='simulated seconds to run')
     parser.add_argument('--engine', choices=ENGINES, default=None,
                         help='transport: one process per node over DDS (processes, the '
@@ -447,7 +435,7 @@ def main(argv: list[str] | None = None) -> int:
                         help='override a node parameter (repeatable)')
     args = parser.parse_args(argv)
     try:
-        system = load_system(args.system)
+        system = load_system(system_file(args.system))
         extra: dict[str, dict] = {}
         if args.duration is not None and not args.duration > 0:
             raise ApcsError(f'--duration {args.duration}: expected a positive number of seconds')

@@ -7,18 +7,24 @@
     domain_id: auto            # or 0..232
     nodes:
       - name: dynamics
-        executable: apcs-dynamics                  # console script (or a path)
+        package: apcs_dynamics                     # optional: the component's top package
+        executable: apcs-dynamics                  # the package's executable (or a path)
         args: []                                   # arguments before --ros-args
         component: apcs_dynamics.ros.node:DynamicsNode   # class, for composition
         core: apcs_dynamics.core:DynamicsCore      # pure core, for --engine inprocess
-        params_file: ../params/dynamics.yaml       # relative to this file
+        params_file: package://apcs_dynamics/config/dynamics.yaml   # or relative to this file
         parameters: {plant_file: ../plants/ets6.yaml, end_time: 60.0}
     on_node_exit: stop         # or continue: a node that dies is reported, the run goes on
     containers:                # optional: nodes composed in one process on one executor
       - name: everything
         nodes: [dynamics, sensors, acs, adcs, scenario]
 
-Parameters whose name ends in ``_file`` are paths relative to the system file.
+Parameters whose name ends in ``_file``, ``params_file`` and an ``executable`` that contains a
+``/`` are paths: ``package://<pkg>/<path>`` (in the package's share directory, found through the
+ament index or the source tree: ``apcs_common.resources``), absolute, or relative to the system
+file. A bare ``executable`` is the name of one of ``package``'s executables, looked up in the
+package's ``lib/<package>/`` (colcon), beside the interpreter (a venv), then on PATH.
+docs/SYSTEM_FILE.md has every key.
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from apcs_common.errors import ConfigurationError
+from apcs_common.resources import resolve_path
 from apcs_common.yamlfile import read_mapping
 
 
@@ -40,6 +47,7 @@ class NodeSpec:
     parameters: dict[str, Any] = field(default_factory=dict)
     args: tuple[str, ...] = ()        # command-line arguments before --ros-args
     core: str = ''                    # 'module:Class' of the node's pure core (no rclpy)
+    package: str = ''                 # the ROS package whose executable this is ('' for a path)
 
     def ros_args(self, namespace: str, extra: dict[str, Any] | None = None) -> list[str]:
         """The ``--ros-args`` of this node, as a process or a component."""
@@ -88,8 +96,8 @@ def load_system(path: str | Path) -> System:
         where = f'{path}: nodes[{i}]'
         if not isinstance(raw, dict) or not raw.get('name') or not raw.get('executable'):
             raise ConfigurationError(f'{where}: expected a mapping with name and executable')
-        extra = sorted(set(raw) - {'name', 'executable', 'component', 'core', 'params_file',
-                                   'parameters', 'args'})
+        extra = sorted(set(raw) - {'name', 'package', 'executable', 'component', 'core',
+                                   'params_file', 'parameters', 'args'})
         if extra:
             raise ConfigurationError(f'{where}: unexpected key(s) {extra}')
         files = raw.get('params_file') or []
@@ -99,10 +107,11 @@ def load_system(path: str | Path) -> System:
         for key, value in parameters.items():
             if key.endswith('_file') and isinstance(value, str) and value:
                 parameters[key] = str(_resolve(base, value, f'{where}.parameters.{key}'))
-        nodes.append(NodeSpec(raw['name'], raw['executable'], raw.get('component', ''),
+        executable, package = _executable(base, raw, where)
+        nodes.append(NodeSpec(raw['name'], executable, raw.get('component', ''),
                               params_files, parameters,
                               tuple(str(a) for a in raw.get('args') or ()),
-                              str(raw.get('core') or '')))
+                              str(raw.get('core') or ''), package))
     names = [n.name for n in nodes]
     if len(set(names)) != len(names) or not nodes:
         raise ConfigurationError(f'{path}: nodes: expected at least one node, names unique '
@@ -131,10 +140,29 @@ def load_system(path: str | Path) -> System:
 
 
 def _resolve(base: Path, value: str, where: str) -> Path:
-    resolved = (base / value).resolve()
-    if not resolved.exists():
-        raise ConfigurationError(f'{where}: {value!r} does not exist (looked for {resolved})')
-    return resolved
+    try:
+        return resolve_path(value, base)
+    except ConfigurationError as error:
+        raise ConfigurationError(f'{where}: {error}') from None
+
+
+def _executable(base: Path, raw: dict, where: str) -> tuple[str, str]:
+    """(executable, package) of a node entry: a path (with a ``/``) resolved like the other
+    paths, with no package; a bare name with its ``package`` (default: the top package of the
+    node's component or core class)."""
+    executable = str(raw['executable'])
+    package = raw.get('package')
+    if '/' in executable:
+        if package:
+            raise ConfigurationError(f'{where}: package {package!r} given with an executable '
+                                     f'path {executable!r}; give one or the other')
+        return str(_resolve(base, executable, f'{where}.executable')), ''
+    if package is None:
+        owner = str(raw.get('component') or raw.get('core') or '')
+        package = owner.partition(':')[0].partition('.')[0]
+    if not isinstance(package, str) or (package and not package.isidentifier()):
+        raise ConfigurationError(f'{where}.package: got {package!r}, expected a ROS package name')
+    return executable, package
 
 
 def _ros_value(value: Any) -> str:

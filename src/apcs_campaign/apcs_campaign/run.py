@@ -227,15 +227,15 @@ def _composed(prepared: Prepared, overrides: dict, folder: Path, probe: Probe,
     """Run over DDS: ``apcs-launch --compose --record`` in a child process (its ROS domain id
     leased on this host by apcs-launch), the probe fed from the bag; the plant's mode names."""
     import subprocess
-    import sys
 
     from apcs_bags.bag import iter_raw
     from apcs_common.environment import ensure_dds_environment
+    from apcs_common.resources import find_executable
     from apcs_dynamics.plant import Plant
     from apcs_dynamics.simulator import Simulator
     campaign = prepared.campaign
     bag = record if record is not None else folder / 'bag'
-    command = [str(Path(sys.executable).parent / 'apcs-launch'), str(prepared.base.system.path),
+    command = [find_executable('apcs-launch', 'apcs_bringup'), str(prepared.base.system.path),
                '--compose', '--duration', repr(float(campaign.duration)), '--record', str(bag)]
     for node, values in overrides.items():
         for name, value in values.items():

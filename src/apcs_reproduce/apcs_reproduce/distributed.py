@@ -7,11 +7,13 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[3]
-CONFIG = REPO / 'ros2_ws' / 'config'
+from apcs_common.resources import find_executable, share_directory
+
+# the systems, plants and scenarios installed with apcs_bringup (a source checkout's
+# ros2_ws/config, or <prefix>/share/apcs_bringup/config of a colcon install)
+CONFIG = share_directory('apcs_bringup') / 'config'
 STOP_TIMEOUT_S = 30.0
 
 
@@ -24,7 +26,7 @@ def launch(system: Path, duration: float, record: Path, domain_id: int | None = 
     Raises:
         RuntimeError: apcs-launch failed or did not finish within ``timeout`` [s] (wall).
     """
-    command = [str(Path(sys.executable).parent / 'apcs-launch'), str(system), '--duration',
+    command = [find_executable('apcs-launch', 'apcs_bringup'), str(system), '--duration',
                str(duration), '--record', str(record)]
     if domain_id is not None:
         command += ['--domain-id', str(domain_id)]
@@ -34,7 +36,7 @@ def launch(system: Path, duration: float, record: Path, domain_id: int | None = 
     if domain_id is not None:
         env.pop('ROS_DOMAIN_ID', None)
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                               stdin=subprocess.DEVNULL, text=True, env=env, cwd=REPO)
+                               stdin=subprocess.DEVNULL, text=True, env=env)
     try:
         output, _ = process.communicate(timeout=timeout)
     except BaseException as exc:          # timeout, Ctrl-C: stop every node, then re-raise

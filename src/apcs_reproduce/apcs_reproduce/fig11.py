@@ -28,11 +28,12 @@ from __future__ import annotations
 import copy
 import math
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from apcs_common.resources import find_executable, share_directory
 
 from .claim import Claim
 from .distributed import CONFIG, launch
@@ -42,7 +43,7 @@ TORQUE_NM = 1.0
 DURATION_S = 0.4
 BUDGET_DEG = 0.001               # docs/MODEL.md section 4: main reflectors' share < 0.001 deg
 FAR_BELOW = 0.5                  # "far below": at most half the budget at nominal rigidity
-PLANT = CONFIG / 'plants' / 'ets6.yaml'
+PLANT = share_directory('apcs_dynamics') / 'config' / 'plants' / 'ets6.yaml'
 SYSTEM = CONFIG / 'systems' / 'ets6.yaml'
 
 
@@ -67,13 +68,13 @@ def pulse_responses(data: dict, axes=(0, 1, 2), duration: float = 6.0, start: fl
     angular acceleration [rad/s^2] (n, 3) and the quasi-static K_V xi [rad] (n, 2) from the
     angular and linear accelerations."""
     from apcs_adcs.controller import AdcsController
-    from apcs_adcs.design import DEFAULT_PARAMS, plant_from_data
+    from apcs_adcs.design import default_params, plant_from_data
     from apcs_adcs.loop import AcsPd, discrete_plant
     from apcs_adcs.params import load_params_file
     from apcs_dynamics.modal import coupling_coefficients
 
     plant = plant_from_data(data)
-    params = load_params_file(DEFAULT_PARAMS)
+    params = load_params_file(default_params())
     T = params.period
     h = T / substeps
     dp = discrete_plant(plant, h, AcsPd())          # the stand-in ACS closed, held over h
@@ -141,12 +142,11 @@ def distributed_share(duration: float = 14.0, domain_id: int | None = None) -> f
     from ``apcs-analyze --plant``. Without ``domain_id`` apcs-launch picks its own
     ROS_DOMAIN_ID."""
     import json
-    bindir = Path(sys.executable).parent
     with tempfile.TemporaryDirectory(prefix='apcs-fig11-') as tmp:
         bag = Path(tmp) / 'bag'
         launch(SYSTEM, duration, bag, domain_id, timeout=600.0)
         analysis = Path(tmp) / 'analysis'
-        run = subprocess.run([str(bindir / 'apcs-analyze'), str(bag), '--out', str(analysis),
+        run = subprocess.run([find_executable('apcs-analyze', 'apcs_bags'), str(bag), '--out', str(analysis),
                               '--plant', str(PLANT)], capture_output=True, text=True,
                              timeout=600, stdin=subprocess.DEVNULL)
         if run.returncode != 0:

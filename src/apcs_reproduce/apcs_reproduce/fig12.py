@@ -26,11 +26,11 @@ AGREEMENT_DB = 0.5            # |ours - paper| for "agrees" [dB]
 
 
 def _rows(plant_path: Path | None = None):
-    from apcs_adcs.design import (DEFAULT_PARAMS, DEFAULT_PLANT, TABLE3, TABLE3_ONE_AT_A_TIME,
+    from apcs_adcs.design import (TABLE3, TABLE3_ONE_AT_A_TIME, default_params, default_plant,
                                   load_plant_data, table3)
     from apcs_adcs.params import load_params_file
-    data = load_plant_data(plant_path or DEFAULT_PLANT)
-    params = load_params_file(DEFAULT_PARAMS)
+    data = load_plant_data(plant_path or default_plant())
+    params = load_params_file(default_params())
     # the same with the paddles rigid (their flexible entries removed, their mass stays in J)
     rigid = dict(data)
     rigid['appendages'] = [a for a in data.get('appendages', []) if a.get('kind') != 'paddle']

@@ -36,12 +36,14 @@ from typing import NamedTuple
 
 import numpy as np
 
+from apcs_common.resources import share_directory
+
 from .claim import Claim
-from .distributed import CONFIG, REPO, launch
+from .distributed import CONFIG, launch
 
 SYSTEM = CONFIG / 'systems' / 'apparatus2_step.yaml'
-PLANT = CONFIG / 'plants' / 'apparatus2.yaml'
-CONTROLLER = REPO / 'src' / 'apcs_adcs' / 'config' / 'mirror_pd.yaml'
+PLANT = share_directory('apcs_dynamics') / 'config' / 'plants' / 'apparatus2.yaml'
+CONTROLLER = share_directory('apcs_adcs') / 'config' / 'mirror_pd.yaml'
 STEP_DEG, STEP_AT_S = 0.05, 1.0           # scenarios/apparatus2_step.yaml
 SETTLE_S = 5.0                            # the drive pair (sigma 4.4 /s) is gone 5 s after
 MATCH_TOLERANCE = 1e-3                    # of the step

@@ -14,13 +14,14 @@ from pathlib import Path
 
 from .claim import Claim
 
-CAMPAIGN = 'ros2_ws/config/campaigns/table3.yaml'
+CAMPAIGN = 'config/campaigns/table3.yaml'    # of apcs_bringup
 PAPER_WORST_DB = 3.6
 PAPER_TEST_DB = -1.1
 
 
 def campaign_file() -> Path:
-    return Path(__file__).resolve().parents[3] / CAMPAIGN
+    from apcs_common.resources import share_directory
+    return share_directory('apcs_bringup') / CAMPAIGN
 
 
 def run(out: Path, quick: bool = False, samples: int | None = None) -> list[Claim]:
