@@ -297,7 +297,7 @@ def running(tmp_path_factory):
     bag = write_clock_bag(tmp / 'replayed', 8)
     commands = {key: [str(BIN / spec['executable']), *spec['args']] for key, spec in specs.items()}
     commands['replay'] = [str(BIN / 'apcs-replay'), str(bag), '--no-clock', '--remap',
-                          '/clock:=/cv_replay/clock']
+                          '/clock:=/cv_replay/clock', '--ros-args', '-r', '__ns:=/cv_replay']
     processes, logs = {}, {}
     try:
         for key, command in commands.items():
@@ -307,7 +307,7 @@ def running(tmp_path_factory):
                                                   stdout=out, stderr=subprocess.STDOUT,
                                                   stdin=subprocess.DEVNULL)
         # the replay lives 1 s + 8 s: read its parameters first
-        replay_names = client.list_parameters('/replay')
+        replay_names = client.list_parameters('/cv_replay/replay')
         yield Running(client, specs, processes, logs), replay_names
     finally:
         for process in processes.values():

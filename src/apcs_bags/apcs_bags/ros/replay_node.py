@@ -1,12 +1,14 @@
 """apcs-replay: publish a bag's topics with their recorded timing.
 
-    apcs-replay BAG [--rate 1.0] [--topics T1,T2] [--remap FROM:=TO] [--no-clock]
+    apcs-replay BAG [--rate 1.0] [--topics T1,T2] [--remap FROM:=TO] [--no-clock] [--ros-args ...]
 
 Messages are published serialised, unchanged, in bag order, paced so that bag time runs
 ``--rate`` times faster than the wall clock (``--rate 0``: as fast as possible), with
 ``/clock`` from the bag unless ``--no-clock`` (the bag's own /clock messages, or, when /clock
 is not among the replayed topics, one /clock per distinct bag timestamp). The lock-step QoS
-is used, so a node written to docs/LOCKSTEP.md consumes a replay exactly as a live run.
+is used, so a node written to docs/LOCKSTEP.md consumes a replay exactly as a live run. The
+node (``replay``) takes ROS arguments as any node (``--ros-args -r __ns:=/x``) and declares no
+parameters.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import time
 
 from apcs_common.environment import ensure_dds_environment
 from apcs_common.errors import ApcsError
+from apcs_common.rosargs import split
 
 from ..bag import BagError, iter_raw
 
@@ -28,7 +31,7 @@ def message_class(msgtype: str):
 
 
 def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str],
-           clock: bool, start_delay: float = 1.0) -> int:
+           clock: bool, start_delay: float = 1.0, ros_args: list[str] | None = None) -> int:
     ensure_dds_environment()
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -37,7 +40,11 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
     from apcs_common.ros.convert import time_msg
     from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 
-    rclpy.init()
+    from rclpy.impl.implementation_singleton import rclpy_implementation
+    try:
+        rclpy.init(args=['apcs-replay', *(ros_args or [])])
+    except rclpy_implementation.RCLError as exc:
+        raise ApcsError(f'ROS could not start: {" ".join(str(exc).split())}') from None
     node = rclpy.create_node('replay')
     executor = SingleThreadedExecutor()
     executor.add_node(node)
@@ -89,14 +96,16 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog='apcs-replay', description=__doc__.split('\n')[0],
-        epilog="The node 'replay' declares no ROS parameters: these options configure it.")
+        epilog="The node 'replay' declares no ROS parameters: these options configure it. "
+        'ROS arguments follow them: --ros-args -r __ns:=NAMESPACE ...')
     parser.add_argument('bag', help='bag folder')
     parser.add_argument('--rate', type=float, default=1.0,
                         help='bag seconds per wall second (0: as fast as possible)')
     parser.add_argument('--topics', help='comma-separated topics to replay (default: all)')
     parser.add_argument('--remap', action='append', default=[], metavar='FROM:=TO')
     parser.add_argument('--no-clock', action='store_true', help='do not publish /clock')
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args(split(argv)[0])       # the ROS arguments are rcl's
     remap = {}
     for item in args.remap:
         source, sep, target = item.partition(':=')
@@ -109,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     topics = [t for t in args.topics.split(',') if t] if args.topics else None
     try:
-        return replay(args.bag, args.rate, topics, remap, not args.no_clock)
+        return replay(args.bag, args.rate, topics, remap, not args.no_clock, ros_args=argv)
     except (ApcsError, BagError) as exc:
         print(f'apcs-replay: error: {exc}', file=sys.stderr)
         return 2
