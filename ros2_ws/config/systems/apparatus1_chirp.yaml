@@ -6,6 +6,7 @@ description: apparatus 1 (Table 1), torque chirp, for the transfer function of F
 namespace: /apcs
 nodes:
   - name: dynamics
+    package: apcs_dynamics
     executable: apcs-dynamics
     component: apcs_dynamics.ros.node:DynamicsNode
     parameters:
@@ -13,6 +14,7 @@ nodes:
       input_topics: ['disturbance/torque']
       input_limits: [1.0]
   - name: scenario
+    package: apcs_bringup
     executable: apcs-scenario
     component: apcs_bringup.ros.scenario_node:ScenarioNode
     parameters:

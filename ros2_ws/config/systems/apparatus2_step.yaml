@@ -13,6 +13,7 @@ domain_id: auto
 on_node_exit: stop
 nodes:
   - name: dynamics
+    package: apcs_dynamics
     executable: apcs-dynamics
     component: apcs_dynamics.ros.node:DynamicsNode
     parameters:
@@ -24,6 +25,7 @@ nodes:
       input_timeout: 10.0
       on_timeout: stop
   - name: sensors
+    package: apcs_sensors
     executable: apcs-sensors
     component: apcs_sensors.ros.node:SensorsNode
     parameters:
@@ -34,10 +36,12 @@ nodes:
       rf.noise: 0.0
       rf.quantization: 0.0
   - name: mirror_pd
+    package: apcs_adcs
     executable: apcs-mirror-pd
     component: apcs_adcs.ros.mirror_node:MirrorPdNode
     params_file: package://apcs_adcs/config/mirror_pd.yaml
   - name: scenario
+    package: apcs_bringup
     executable: apcs-scenario
     component: apcs_bringup.ros.scenario_node:ScenarioNode
     parameters:

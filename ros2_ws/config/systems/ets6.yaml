@@ -11,6 +11,7 @@ domain_id: auto
 on_node_exit: stop
 nodes:
   - name: dynamics
+    package: apcs_dynamics
     executable: apcs-dynamics
     component: apcs_dynamics.ros.node:DynamicsNode
     parameters:
@@ -22,17 +23,21 @@ nodes:
       input_timeout: 10.0
       on_timeout: stop
   - name: sensors
+    package: apcs_sensors
     executable: apcs-sensors
     component: apcs_sensors.ros.node:SensorsNode
   - name: acs
+    package: apcs_acs
     executable: apcs-acs
     component: apcs_acs.ros.node:AcsNode
     params_file: package://apcs_acs/config/acs.yaml
   - name: adcs
+    package: apcs_adcs
     executable: apcs-adcs
     component: apcs_adcs.ros.node:AdcsNode
     params_file: package://apcs_adcs/config/adcs.yaml
   - name: scenario
+    package: apcs_bringup
     executable: apcs-scenario
     component: apcs_bringup.ros.scenario_node:ScenarioNode
     parameters:
