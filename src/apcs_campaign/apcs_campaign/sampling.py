@@ -1,7 +1,7 @@
 """The samples of a campaign: one draw per parameter per run, reproducible from the seed.
 
 Plans: ``random`` (independent uniforms from ``numpy.random.default_rng(seed)``), ``lhs``
-(a Latin hypercube, ``scipy.stats.qmc.LatinHypercube(rng=seed)``: each parameter's range cut
+(a Latin hypercube, ``scipy.stats.qmc.LatinHypercube`` on ``default_rng(seed)``: each range cut
 into ``samples`` equal-probability strata, one draw in each), ``grid`` (the full factorial of
 every parameter's levels, in order, the last parameter fastest). A uniform in [0, 1) becomes a
 draw by the distribution's inverse CDF (``scipy.stats.norm`` / ``truncnorm`` for the normal
@@ -11,6 +11,7 @@ run's index only: the samples do not depend on how many workers run them.
 
 from __future__ import annotations
 
+import inspect
 import itertools
 import math
 
@@ -38,11 +39,23 @@ def inverse_cdf(distribution: Distribution, u: float):
     return values[min(int(math.floor(u * len(values))), len(values) - 1)]
 
 
+def _generator_keyword(seed: int) -> dict:
+    """The keyword that gives a scipy.stats.qmc engine ``numpy.random.default_rng(seed)``:
+    ``rng`` since SciPy 1.15, ``seed`` before (1.11.4 is Ubuntu 24.04's). A Generator, not the
+    int: SciPy 1.11's ``seed=int`` draws other numbers than 1.15's ``rng=int``, while a Generator
+    gives the same draws on both."""
+    generator = np.random.default_rng(seed)
+    if 'rng' in inspect.signature(stats.qmc.LatinHypercube).parameters:
+        return {'rng': generator}
+    return {'seed': generator}
+
+
 def unit_samples(campaign: Campaign) -> np.ndarray:
     """(samples, parameters) uniforms in [0, 1) of the random and lhs plans."""
     d = len(campaign.parameters)
     if campaign.plan == 'lhs':
-        return stats.qmc.LatinHypercube(d=d, rng=campaign.seed).random(campaign.samples)
+        return stats.qmc.LatinHypercube(d=d, **_generator_keyword(campaign.seed)).random(
+            campaign.samples)
     return np.random.default_rng(campaign.seed).random((campaign.samples, d))
 
 
