@@ -38,6 +38,14 @@ from apcs_common.resources import resolve_path
 from apcs_common.yamlfile import read_mapping
 
 
+# every key a system file may hold (docs/SYSTEM_FILE.md describes each; a test keeps it in step)
+SYSTEM_KEYS = ('apcs_system', 'name', 'description', 'namespace', 'domain_id', 'on_node_exit',
+               'nodes', 'containers')
+NODE_KEYS = ('name', 'package', 'executable', 'component', 'core', 'params_file', 'parameters',
+             'args')
+CONTAINER_KEYS = ('name', 'nodes')
+
+
 @dataclass(frozen=True)
 class NodeSpec:
     name: str
@@ -82,11 +90,10 @@ class System:
 def load_system(path: str | Path) -> System:
     path = Path(path).resolve()
     data = read_mapping(path, 'system file')
-    known = {'apcs_system', 'name', 'description', 'namespace', 'domain_id', 'nodes',
-             'containers', 'on_node_exit'}
-    unknown = sorted(set(data) - known)
+    unknown = sorted(set(data) - set(SYSTEM_KEYS))
     if unknown:
-        raise ConfigurationError(f'{path}: unexpected key(s) {unknown}; expected {sorted(known)}')
+        raise ConfigurationError(f'{path}: unexpected key(s) {unknown}; expected '
+                                 f'{sorted(SYSTEM_KEYS)}')
     if data.get('apcs_system') != 1:
         raise ConfigurationError(f'{path}: apcs_system: got {data.get("apcs_system")!r}, '
                                  'expected 1')
@@ -96,10 +103,10 @@ def load_system(path: str | Path) -> System:
         where = f'{path}: nodes[{i}]'
         if not isinstance(raw, dict) or not raw.get('name') or not raw.get('executable'):
             raise ConfigurationError(f'{where}: expected a mapping with name and executable')
-        extra = sorted(set(raw) - {'name', 'package', 'executable', 'component', 'core',
-                                   'params_file', 'parameters', 'args'})
+        extra = sorted(set(raw) - set(NODE_KEYS))
         if extra:
-            raise ConfigurationError(f'{where}: unexpected key(s) {extra}')
+            raise ConfigurationError(f'{where}: unexpected key(s) {extra}; expected '
+                                     f'{sorted(NODE_KEYS)}')
         files = raw.get('params_file') or []
         files = [files] if isinstance(files, str) else list(files)
         params_files = tuple(_resolve(base, f, f'{where}.params_file') for f in files)
@@ -117,7 +124,10 @@ def load_system(path: str | Path) -> System:
         raise ConfigurationError(f'{path}: nodes: expected at least one node, names unique '
                                  f'(got {names})')
     containers = {}
-    for raw in data.get('containers') or []:
+    for i, raw in enumerate(data.get('containers') or []):
+        if not isinstance(raw, dict) or set(raw) - set(CONTAINER_KEYS):
+            raise ConfigurationError(f'{path}: containers[{i}]: expected a mapping with keys '
+                                     f'{list(CONTAINER_KEYS)}, got {raw!r}')
         members = tuple(raw.get('nodes') or [])
         for member in members:
             if member not in names:
