@@ -6,7 +6,6 @@ import itertools
 import os
 import signal
 import subprocess
-import sys
 from collections import defaultdict
 from pathlib import Path
 from typing import NamedTuple
@@ -14,7 +13,29 @@ from typing import NamedTuple
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
-BIN = Path(sys.executable).parent
+
+
+def executable(name: str) -> Path:
+    """An installed executable: its package is the distribution that declares the console
+    script, and ``apcs_common.resources.find_executable`` finds it where that package's
+    install puts it (beside this interpreter in a venv, ``lib/<package>/`` of a colcon install
+    space), so that the suite runs against either."""
+    from importlib.metadata import entry_points
+
+    from apcs_common.resources import find_executable
+    owners = [point.dist.name.replace('-', '_') for point in
+              entry_points(group='console_scripts', name=name) if point.dist is not None]
+    return Path(find_executable(name, owners[0] if owners else ''))
+
+
+class _Executables:
+    """``BIN / 'apcs-launch'``: :func:`executable`."""
+
+    def __truediv__(self, name: str) -> Path:
+        return executable(name)
+
+
+BIN = _Executables()
 _counter = itertools.count()
 
 

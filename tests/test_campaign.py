@@ -12,7 +12,6 @@ import os
 import signal
 import socket
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -25,9 +24,9 @@ from apcs_campaign.run import prepare, run_one
 from apcs_campaign.sampling import run_seed, samples, unit_samples
 from apcs_campaign.spec import CampaignError, load_campaign, parse_campaign
 from launching import REPO
+from launching import BIN
 
 SYSTEM = REPO / 'ros2_ws/config/systems/ets6.yaml'
-BIN = Path(sys.executable).parent
 
 
 def campaign_file(tmp_path: Path, name: str = 'c.yaml', **fields) -> Path:

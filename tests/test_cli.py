@@ -2,15 +2,13 @@
 
 import json
 import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from launching import BIN
 from plants import REPO_PLANTS
 
-BIN = Path(sys.executable).parent
 
 
 def run(command, *args, timeout=300):

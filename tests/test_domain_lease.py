@@ -14,9 +14,8 @@ import pytest
 
 from apcs_common.errors import ConfigurationError
 from apcs_common.lease import discovery_port, lease
-from launching import REPO
+from launching import BIN, REPO
 
-BIN = Path(sys.executable).parent
 
 
 @pytest.fixture(autouse=True)
