@@ -291,7 +291,9 @@ def test_the_page_judges_the_run_as_the_adcs_node_is_judged(default_runs, worksp
     assert disturbance['peak_error_deg'] == pytest.approx(expected_disturbance['peak_error_deg'],
                                                           rel=TOLERANCE)
     analysis = json.loads((workspace / 'out' / 'my_adcs' / 'analysis.json').read_text())
-    assert analysis
+    (analysed,) = analysis['steps']
+    assert analysed['settling_time_s'] == pytest.approx(expected_step['settling_time_s'])
+    assert analysis['reflectors']['main_reflector']['within_0_001_deg'] is True   # --plant
 
 
 def test_saturation_hold_and_coast_record_the_streams_of_the_adcs_node(fault_runs):
