@@ -128,8 +128,10 @@ def test_a_node_without_a_pure_core_is_refused_naming_it_and_what_runs_it(tmp_pa
     run = launch(system, '--duration', '1', '--engine', 'inprocess', timeout=60)
     assert run.returncode == 2, run.output
     assert "node 'acs'" in run.output and 'has no pure core' in run.output
-    assert '--compose or one process per node' in run.output
-    assert 'Traceback' not in run.output
+    # it has no component either, so only one process per node can run it, and the message
+    # says so rather than offering --compose
+    assert 'run the system as one process per node' in run.output
+    assert 'component' in run.output and 'Traceback' not in run.output
 
 
 def test_a_stated_input_period_that_disagrees_with_its_publisher_is_refused(tmp_path):

@@ -88,8 +88,9 @@ def build_core(system: System, spec: NodeSpec, overrides: Mapping[str, Any] | No
         raise ConfigurationError(
             f'{where} (executable {spec.executable!r}) has no pure core (no "core" key, and '
             f'no {CORE_GROUP!r} entry point of that name), so the in-process engine cannot '
-            'run it; run the system with --compose or one process per node (the default), '
-            'which run any ROS 2 node')
+            'run it; run the system as one process per node (the default), which runs any ROS 2 '
+            'node' + ('' if spec.component else ', or give the node a "component" class to '
+                      'compose it with --compose'))
     cls = load_core_class(path, where)
     params = Parameters(resolve(spec.name, system.namespace, spec.params_files,
                                 spec.parameters, overrides), where=f'node {spec.name!r}')

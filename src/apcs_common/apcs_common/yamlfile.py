@@ -1,6 +1,7 @@
 """The one reader of the project's YAML files (plant, system, scenario, parameter and campaign
 files): a mapping, or an error of the caller's class that names the file and what is wrong
-(missing, a directory, not UTF-8 text, not YAML, not a mapping)."""
+(missing, a directory, not UTF-8 text, not YAML, not a mapping). A ``package://<pkg>/<path>``
+string names a file of an installed package (``apcs_common.resources``)."""
 
 from __future__ import annotations
 
@@ -10,12 +11,16 @@ from typing import Any
 import yaml
 
 from .errors import ConfigurationError
+from .resources import locate
 
 
 def read_mapping(path: str | Path, what: str = 'file',
                  error: type[Exception] = ConfigurationError) -> dict[str, Any]:
     """The top-level mapping of a YAML file; ``what`` names the file's kind in messages."""
-    path = Path(path)
+    try:
+        path = locate(path)
+    except ConfigurationError as exc:
+        raise error(f'{path}: no such {what}: {exc}') from None
     try:
         text = path.read_text(encoding='utf-8')
     except FileNotFoundError:

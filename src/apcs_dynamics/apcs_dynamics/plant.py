@@ -5,6 +5,8 @@ from __future__ import annotations
 from functools import cached_property
 from pathlib import Path
 
+from apcs_common.resources import locate
+
 from .assembly import Assembly, assemble
 from .linear import StateSpace, ZohIntegrator, state_space
 from .nonlinear import NonlinearModel
@@ -27,7 +29,8 @@ class Plant:
     def from_file(cls, path: str | Path) -> Plant:
         """Load and validate a plant file, assembling it once (as load_plant does, which
         rejects a mass matrix that is not positive definite)."""
-        plant = cls(parse_plant(load_yaml(path), Path(path)))
+        path = locate(path)             # a path, or package://<pkg>/<path>
+        plant = cls(parse_plant(load_yaml(path), path))
         plant.assembly  # noqa: B018 -- validates, and is kept
         return plant
 
