@@ -29,6 +29,7 @@ docs/SYSTEM_FILE.md has every key.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -166,7 +167,10 @@ def _executable(base: Path, raw: dict, where: str) -> tuple[str, str]:
         if package:
             raise ConfigurationError(f'{where}: package {package!r} given with an executable '
                                      f'path {executable!r}; give one or the other')
-        return str(_resolve(base, executable, f'{where}.executable')), ''
+        # absolute, links kept: a venv's bin/python is a link whose target has no venv
+        found = _resolve(base, executable, f'{where}.executable')
+        return (os.path.abspath(base / Path(executable).expanduser())
+                if not executable.startswith('package://') else str(found)), ''
     if package is None:
         owner = str(raw.get('component') or raw.get('core') or '')
         package = owner.partition(':')[0].partition('.')[0]
