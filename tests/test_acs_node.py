@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import os
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -18,9 +17,10 @@ import numpy as np
 import pytest
 
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
+from launching import executable
 
 REPO = Path(__file__).resolve().parents[1]
-EXECUTABLE = Path(sys.executable).with_name('apcs-acs')
+EXECUTABLE = executable('apcs-acs')
 PARAMS_FILE = REPO / 'src/apcs_acs/config/acs.yaml'
 NAMESPACE = '/apcs_test'
 PERIOD_NS = 100_000_000

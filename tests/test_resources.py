@@ -52,8 +52,11 @@ def test_an_install_space_is_found_through_the_ament_index(tmp_path, monkeypatch
 
 def test_an_executable_is_looked_up_beside_the_interpreter_then_on_path(tmp_path, monkeypatch):
     monkeypatch.delenv('AMENT_PREFIX_PATH', raising=False)
-    assert resources.find_executable('apcs-launch', 'apcs_bringup') == \
-        str(Path(sys.executable).parent / 'apcs-launch')
+    venv = tmp_path / 'venv' / 'bin'          # a venv: its console scripts beside its python
+    venv.mkdir(parents=True)
+    (venv / 'apcs-fake').write_text('#!/bin/sh\n')
+    monkeypatch.setattr(sys, 'executable', str(venv / 'python'))
+    assert resources.find_executable('apcs-fake', 'apcs_fake') == str(venv / 'apcs-fake')
     (tmp_path / 'my-tool').write_text('#!/bin/sh\n')
     (tmp_path / 'my-tool').chmod(0o755)
     monkeypatch.setenv('PATH', str(tmp_path))
