@@ -34,10 +34,18 @@ def _install_space(root: Path, package: str, executable: str = '') -> Path:
     return prefix
 
 
-def test_a_source_checkout_is_its_own_share():
-    assert resources.share_directory('apcs_acs') == REPO / 'src' / 'apcs_acs'
+def test_the_share_is_that_of_the_code_that_runs():
+    import apcs_acs
+    beside = Path(apcs_acs.__file__).resolve().parents[1]
+    if (beside / 'package.xml').is_file():          # a source checkout: src/apcs_acs/
+        expected = beside
+        assert expected == REPO / 'src' / 'apcs_acs'
+    else:                                           # an install space: the ament index's
+        from ament_index_python.packages import get_package_share_directory
+        expected = Path(get_package_share_directory('apcs_acs'))
+    assert resources.share_directory('apcs_acs') == expected
     assert resources.package_file('package://apcs_acs/config/acs.yaml') == \
-        (REPO / 'src/apcs_acs/config/acs.yaml').resolve()
+        (expected / 'config/acs.yaml').resolve()
 
 
 def test_an_install_space_is_found_through_the_ament_index(tmp_path, monkeypatch):
@@ -85,9 +93,12 @@ def test_an_installed_system_is_named_without_a_path(tmp_path):
 
 
 def test_every_file_reader_takes_package_paths():
-    by_uri = Plant.from_file('package://apcs_dynamics/config/plants/apparatus1.yaml')
-    by_path = Plant.from_file(REPO / 'ros2_ws/config/plants/apparatus1.yaml')
+    uri = 'package://apcs_dynamics/config/plants/apparatus1.yaml'
+    by_uri = Plant.from_file(uri)
+    by_path = Plant.from_file(resources.package_file(uri))
+    assert by_uri.params.path == resources.package_file(uri)
+    assert by_path.params.path.read_bytes() == \
+        (REPO / 'ros2_ws/config/plants/apparatus1.yaml').read_bytes()
     assert np.array_equal(by_uri.linear.A, by_path.linear.A)
-    assert by_uri.params.path.resolve() == by_path.params.path.resolve()
     with pytest.raises(ConfigurationError, match='no such parameter file'):
         read_mapping('package://apcs_acs/config/none.yaml', 'parameter file')

@@ -237,16 +237,18 @@ def test_an_adcs_written_from_the_documented_rule_alone_closes_the_loop(tmp_path
     import yaml
     script = tmp_path / 'my_adcs.py'
     script.write_text(REPLACEMENT_ADCS)
+    from apcs_common.resources import resolve_path
     data = yaml.safe_load(SYSTEM.read_text())
     for node in data['nodes']:
         for key in ('plant_file', 'scenario_file'):
             if key in node.get('parameters', {}):
-                node['parameters'][key] = str((SYSTEM.parent / node['parameters'][key]).resolve())
+                node['parameters'][key] = str(resolve_path(node['parameters'][key], SYSTEM.parent))
         if 'params_file' in node:
-            node['params_file'] = str((SYSTEM.parent / node['params_file']).resolve())
+            node['params_file'] = str(resolve_path(node['params_file'], SYSTEM.parent))
         if node['name'] == 'adcs':
             node.update(executable=sys.executable, args=[str(script)])
             node.pop('component', None)
+            node.pop('package', None)
             node.pop('params_file', None)
     system = tmp_path / 'system.yaml'
     system.write_text(yaml.safe_dump(data))

@@ -26,10 +26,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from apcs_common.resources import share_directory
 from launching import BIN, REPO, domain_id
 
 PAGE = REPO / 'docs' / 'TUTORIAL_CONTROLLER.md'
-DEFAULT_SYSTEM = REPO / 'ros2_ws' / 'config' / 'systems' / 'ets6.yaml'
+# the installed default system (the source tree's, or an install space's when the suite runs
+# against one: the page's package:// paths resolve there too)
+DEFAULT_SYSTEM = share_directory('apcs_bringup') / 'config' / 'systems' / 'ets6.yaml'
 BLOCK = re.compile(r'^```(\w+)[ \t]+(file|cmd)=(\S+)[ \t]*\n(.*?)^```[ \t]*$', re.M | re.S)
 TOOLS = ('apcs-launch', 'apcs-pointing', 'apcs-analyze', 'python3', 'chmod')
 TOLERANCE = 1e-9       # of each value's peak over the run (found: below 1e-12)
