@@ -464,12 +464,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--plot', metavar='PNG', help='write a Bode plot of the loops')
     args = parser.parse_args(argv)
     from apcs_common.errors import ApcsError
-    from apcs_common.resources import locate
     from apcs_dynamics.plant import Plant
 
     try:
-        plant = Plant.from_file(locate(args.plant))
-        params = load_params_file(locate(args.params))
+        plant = Plant.from_file(args.plant)          # both readers take package:// paths
+        params = load_params_file(args.params)
         cases = {}
         for angle in args.paddle_angles:
             turned = Plant(rotate_paddles(plant.params, math.radians(angle)))

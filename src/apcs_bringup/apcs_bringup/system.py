@@ -167,10 +167,11 @@ def _executable(base: Path, raw: dict, where: str) -> tuple[str, str]:
         if package:
             raise ConfigurationError(f'{where}: package {package!r} given with an executable '
                                      f'path {executable!r}; give one or the other')
-        # absolute, links kept: a venv's bin/python is a link whose target has no venv
-        found = _resolve(base, executable, f'{where}.executable')
-        return (os.path.abspath(base / Path(executable).expanduser())
-                if not executable.startswith('package://') else str(found)), ''
+        found = _resolve(base, executable, f'{where}.executable')     # checked to exist
+        if executable.startswith('package://'):
+            return str(found), ''
+        # absolute with its links kept: a venv's bin/python is a link whose target has no venv
+        return os.path.abspath(base / Path(executable).expanduser()), ''
     if package is None:
         owner = str(raw.get('component') or raw.get('core') or '')
         package = owner.partition(':')[0].partition('.')[0]
