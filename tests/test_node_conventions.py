@@ -423,8 +423,13 @@ def test_a_refused_configuration_reaches_rosout_and_the_console_in_one_line(tmp_
             for executable, process in processes.items():
                 if executable not in outputs and process.poll() is not None:
                     outputs[executable] = process.stdout.read()
-        client.spin_until(lambda: len({m.name for m in client.rosout}) >= len(BAD), 5.0,
-                          'the errors on /rosout')
+        expected = {f'bad_{name}.{name}' for name, _, _ in BAD.values()}
+        try:
+            client.spin_until(lambda: expected <= {m.name for m in client.rosout}, 5.0,
+                              'the errors on /rosout')
+        except AssertionError as error:
+            missing = sorted(expected - {m.name for m in client.rosout})
+            raise AssertionError(f'{error}: missing {missing}, the outputs: {outputs}') from None
     finally:
         for process in processes.values():
             if process.poll() is None:

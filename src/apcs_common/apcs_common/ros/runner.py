@@ -28,8 +28,12 @@ from ..rosargs import normalised, wants_help
 
 EXIT_CONFIGURATION = 2
 LINGER_S = 0.5
-ROSOUT_LINGER_S = 2.0     # a refused node waits at most this long for a /rosout reader
-ROSOUT_DELIVERY_S = 0.3   # and this long once one is there (reliable, transient local)
+# A refused node waits at most ROSOUT_LINGER_S for a /rosout reader, and ROSOUT_DELIVERY_S once
+# one is there (the writer is reliable and transient local). Discovery of a reader took more
+# than 2 s once on an otherwise idle CI machine (a fresh process among seven starting at once):
+# the bounds leave room for a stalled machine; a node with a reader exits within about 1 s.
+ROSOUT_LINGER_S = 5.0
+ROSOUT_DELIVERY_S = 1.0
 
 
 class NodeConfigurationError(ConfigurationError):
