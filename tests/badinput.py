@@ -41,6 +41,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from launching import executable
+
 CLASSES = ('error', 'traceback', 'hang', 'accepted', 'unclear')
 MEMORY_LIMIT = 1536 * 2**20          # address space of a case's child [bytes]
 EXIT_IN_CHILD_FAILURE = 121          # the harness itself failed in the child
@@ -59,6 +61,9 @@ class Case:
         timeout: wall-clock limit [s]; past it the case is a hang.
         slow: run only behind the ``slow`` marker (the README's test command runs it too).
         env: environment variables set for the case (the child's, on top of the suite's).
+        process: run the installed console script as its own program (the forked child
+            execs it) instead of calling its function: for entry points that start rclpy,
+            which must not run in a fork of a process that may have run DDS.
     """
 
     id: str
@@ -68,6 +73,7 @@ class Case:
     timeout: float = 30.0
     slow: bool = False
     env: dict[str, str] = field(default_factory=dict)
+    process: bool = False
 
 
 def case(id: str, entry: str, argv: list[str] | Callable[[Path], list[str]],
@@ -133,11 +139,12 @@ class Running:
         self.argv = case.build(folder)
         self.out, self.err = folder / '.stdout', folder / '.stderr'
         self.start = time.monotonic()
+        program = str(executable(case.entry)) if case.process else None
         sys.stdout.flush()
         sys.stderr.flush()
         pid = os.fork()
         if pid == 0:                                      # the child: never returns
-            _child(function, case, self.argv, folder, self.out, self.err)
+            _child(function, case, self.argv, folder, self.out, self.err, program)
         self.pid = pid
 
     def poll(self) -> Outcome | None:
@@ -168,7 +175,7 @@ def _kill_group(pid: int) -> None:
 
 
 def _child(function: Callable, case: Case, argv: list[str], folder: Path, out: Path,
-           err: Path) -> None:
+           err: Path, program: str | None) -> None:
     code = EXIT_IN_CHILD_FAILURE
     try:
         os.setpgid(0, 0)                                 # its own group: killed as a whole
@@ -179,12 +186,14 @@ def _child(function: Callable, case: Case, argv: list[str], folder: Path, out: P
         sys.stdout = io.TextIOWrapper(os.fdopen(1, 'wb', buffering=0), write_through=True)
         sys.stderr = io.TextIOWrapper(os.fdopen(2, 'wb', buffering=0), write_through=True)
         sys.stdin = open(os.devnull)
-        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, signal.SIG_DFL)
         os.environ.update(case.env)
         os.chdir(folder)
         sys.argv = [case.entry, *argv]
+        if program is not None:                          # DDS maps more than the limit
+            os.execv(program, [program, *argv])
+        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
         try:
             result = function(argv)
         except SystemExit as exc:                        # argparse, sys.exit in main
