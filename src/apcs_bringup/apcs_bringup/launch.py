@@ -417,7 +417,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='apcs-launch', description=__doc__.split('\n')[0])
     parser.add_argument('system', help='system description: a YAML file, or the name of an '
                         'installed one (ets6, apparatus1_chirp, apparatus2_step)')
-    parser.add_argument('--duration', type=float, help='simulated seconds to run')
+    parser.add_argument('--duration', metavar='SECONDS', help='simulated seconds to run')
     parser.add_argument('--engine', choices=ENGINES, default=None,
                         help='transport: one process per node over DDS (processes, the '
                         'default), composed in one process on the in-process bus (composed), '
@@ -433,39 +433,25 @@ def main(argv: list[str] | None = None) -> int:
                         help='start only these nodes (the rest run elsewhere, e.g. another host)')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
                         help='override a node parameter (repeatable)')
+    parser.add_argument('--check', action='store_true',
+                        help='validate the system and these options, print one line and exit '
+                        '(0: ok, 2: the first error); starts nothing (docs/SYSTEM_FILE.md)')
     args = parser.parse_args(argv)
     try:
-        system = load_system(system_file(args.system))
-        extra: dict[str, dict] = {}
-        if args.duration is not None and not args.duration > 0:
-            raise ApcsError(f'--duration {args.duration}: expected a positive number of seconds')
-        names = {spec.name for spec in system.nodes}
-        for item in args.set:
-            key, equals, value = item.partition('=')
-            node, dot, param = key.partition('.')
-            if not (node and dot and param and equals):
-                raise ApcsError(f'--set {item!r}: expected NODE.PARAM=VALUE')
-            if node not in names:
-                raise ApcsError(f'--set {item!r}: no node {node!r} in {system.path} '
-                                f'(nodes: {sorted(names)})')
-            extra.setdefault(node, {})[param] = value
-        engine = args.engine or ('composed' if args.compose else 'processes')
-        if args.compose and engine != 'composed':
-            raise ApcsError(f'--compose and --engine {engine}: choose one transport')
-        extra = derive_input_periods(system, extra)
-        if engine == 'inprocess':
-            if args.only:
-                raise ApcsError('--only and --engine inprocess: the in-process engine runs '
-                                'every node of the system; use processes or --compose')
-            return run_engine(system, args.duration, args.realtime, extra,
-                              Path(args.record).resolve() if args.record else None,
-                              args.storage)
-        if args.record:
-            system = with_recorder(system, Path(args.record).resolve(), args.storage, extra)
-        if args.only:
-            system = only(system, [name for name in args.only.split(',') if name])
-        return run_system(system, args.duration, engine == 'composed', args.domain_id,
-                          args.realtime, extra)
+        from .check import check
+        plan = check(load_system(system_file(args.system)),
+                     engine=args.engine or ('composed' if args.compose else 'processes'),
+                     compose=args.compose, duration=args.duration, domain_id=args.domain_id,
+                     realtime=args.realtime, record=args.record, storage=args.storage,
+                     only=args.only, sets=args.set)
+        if args.check:
+            print(f'apcs-launch: ok: {plan.summary()}', flush=True)
+            return 0
+        if plan.engine == 'inprocess':
+            return run_engine(plan.system, plan.duration, plan.realtime, plan.extra,
+                              plan.record, plan.storage)
+        return run_system(plan.system, plan.duration, plan.engine == 'composed',
+                          plan.domain_id, plan.realtime, plan.extra)
     except ApcsError as exc:
         print(f'apcs-launch: error: {exc}', file=sys.stderr)
         return EXIT_CONFIGURATION

@@ -1,0 +1,249 @@
+"""The one validation of a run, before anything starts (``apcs-launch SYSTEM --check``, and
+the first thing every launch does).
+
+:func:`check` takes a loaded system (``system.load_system`` has checked the file's structure)
+and the launch's options, and either returns the :class:`Plan` every launch path runs (the
+system as it will run: ``--only`` applied, the recorder added; the parameter overrides: ``--set``
+values, the derived input periods, end_time and mode) or raises :class:`ConfigurationError`
+naming the first thing that is wrong. It covers:
+
+- the run's limits: ``--duration`` finite, positive and within the lock-step's integer
+  nanosecond clock, ``--domain-id`` 0..232, the transport options together;
+- ``--only`` (node names of the system) and ``--set NODE.PARAM=VALUE``;
+- ROS name rules (``apcs_common.rosnames``): the namespace, node names, and the remap rules
+  in a node's ``args``;
+- every params file has a section for its node (a file whose top key names another node
+  would be ignored by rcl);
+- every node with a pure core: the core is built from the parameters it would get, so its own
+  rules apply (names, types, ranges), and a parameter it does not declare is refused with the
+  closest declared name; a node without a pure core (a user's own ROS node) is named in the
+  summary as not checked;
+- the timing grid: every period a node publishes at is a multiple of the dynamics' step, and
+  every input period of the dynamics equals its publisher's (``launch.derive_input_periods``);
+- ``--record``: the folder does not exist yet and its parent is a writable folder.
+
+It starts nothing: no process, no rclpy, no DDS participant, no domain-id lease (the lease is
+taken by the launch itself, at the moment the run starts).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+from apcs_common.errors import ConfigurationError
+from apcs_common.lockstep import NS_PER_S
+from apcs_common.params import ros_parameters
+from apcs_common.rosargs import split
+from apcs_common.rosnames import namespace_problem, node_name_problem, topic_problem
+
+from .system import System
+
+ENGINES = ('processes', 'composed', 'inprocess')
+DOMAIN_IDS = (0, 232)
+MAX_DURATION_S = (2**63 - 1) / NS_PER_S / 2      # end_time in int64 ns, with room to spare
+
+
+@dataclasses.dataclass(frozen=True)
+class Plan:
+    """What a launch runs, once checked."""
+
+    system: System                     # as it will run (--only, the recorder)
+    extra: dict[str, dict[str, Any]]   # node -> parameter overrides
+    engine: str
+    duration: float | None
+    domain_id: int | None
+    realtime: bool
+    record: Path | None
+    storage: str
+    checked: tuple[str, ...]           # nodes whose parameters were checked (their core built)
+    unchecked: tuple[str, ...]         # nodes without a pure core: their own node checks them
+
+    def summary(self) -> str:
+        system = self.system
+        names = [spec.name for spec in system.nodes]
+        text = (f'{system.name} ({system.path}): {len(names)} nodes ({", ".join(names)}), '
+                f'engine {self.engine}')
+        if self.duration is not None:
+            text += f', duration {self.duration:g} s'
+        if self.record is not None:
+            text += f', recording to {self.record}'
+        if system.elsewhere:
+            text += f', elsewhere: {", ".join(system.elsewhere)}'
+        text += f'; parameters checked: {", ".join(self.checked) or "none"}'
+        if self.unchecked:
+            text += f'; no pure core (not checked here): {", ".join(self.unchecked)}'
+        return text
+
+
+def check(system: System, *, engine: str = 'processes', compose: bool = False,
+          duration: float | str | None = None, domain_id: int | None = None,
+          realtime: bool = False, record: str | Path | None = None, storage: str = 'mcap',
+          only: str | None = None, sets: list[str] | tuple[str, ...] = ()) -> Plan:
+    """The checked plan of a launch (see the module's docstring).
+
+    Raises:
+        ConfigurationError: one line, naming the value and what was expected.
+    """
+    from .engine import build_core, core_path
+    from .launch import derive_input_periods, only as only_nodes, with_recorder
+
+    if compose and engine != 'composed':
+        raise ConfigurationError(f'--compose and --engine {engine}: choose one transport')
+    if engine not in ENGINES:
+        raise ConfigurationError(f'--engine {engine!r}: expected one of {", ".join(ENGINES)}')
+    duration = _duration(duration)
+    if domain_id is not None and not DOMAIN_IDS[0] <= domain_id <= DOMAIN_IDS[1]:
+        raise ConfigurationError(f'--domain-id {domain_id}: expected an integer '
+                                 f'{DOMAIN_IDS[0]}..{DOMAIN_IDS[1]}')
+    names = [spec.name for spec in system.nodes]
+    extra = _overrides(system, sets)
+    kept = _only(system, only)
+    if kept is not None and engine == 'inprocess':
+        raise ConfigurationError('--only and --engine inprocess: the in-process engine runs '
+                                 'every node of the system; use processes or --compose')
+    record_path = _record_folder(record) if record is not None else None
+    _check_names(system)
+    _check_params_files(system)
+    if 'dynamics' not in names:
+        raise ConfigurationError(f'{system.path}: no node named dynamics; a run needs one '
+                                 f'(its end_time ends the run; nodes: {", ".join(names)})')
+
+    extra = derive_input_periods(system, extra)
+    dynamics = extra.setdefault('dynamics', {})
+    if duration is not None:
+        dynamics['end_time'] = float(duration)
+    if realtime:
+        dynamics['mode'] = 'realtime'
+    checked, unchecked, cores = [], [], {}
+    for spec in system.nodes:
+        if core_path(spec) is None:
+            unchecked.append(spec.name)
+            continue
+        cores[spec.name] = build_core(system, spec, extra.get(spec.name), check_unknown=True)
+        checked.append(spec.name)
+    if 'dynamics' in cores:
+        _check_grid(system, cores)
+
+    run = system
+    if record_path is not None and engine != 'inprocess':
+        run = with_recorder(run, record_path, storage, extra)
+    elif record_path is not None:
+        from .launch import headerless_every
+        headerless_every(system, extra)
+    if kept is not None:
+        run = only_nodes(run, kept)
+    return Plan(run, extra, engine, duration, domain_id, realtime, record_path, storage,
+                tuple(checked), tuple(unchecked))
+
+
+def _duration(duration: float | str | None) -> float | None:
+    """``--duration`` (a number, or its text as given) as seconds."""
+    if duration is None:
+        return None
+    try:
+        value = float(duration)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise ConfigurationError(f'--duration {duration}: expected a finite positive number '
+                                 'of seconds')
+    if value > MAX_DURATION_S:
+        raise ConfigurationError(f'--duration {duration}: expected at most '
+                                 f'{MAX_DURATION_S:.3g} s (simulated time is counted in '
+                                 'integer nanoseconds)')
+    return value
+
+
+def _overrides(system: System, sets) -> dict[str, dict[str, str]]:
+    names = [spec.name for spec in system.nodes]
+    extra: dict[str, dict[str, str]] = {}
+    for item in sets:
+        key, equals, value = item.partition('=')
+        node, dot, param = key.partition('.')
+        if not (node and dot and param and equals):
+            raise ConfigurationError(f'--set {item!r}: expected NODE.PARAM=VALUE')
+        if node not in names:
+            raise ConfigurationError(f'--set {item!r}: no node {node!r} in {system.path} '
+                                     f'(nodes: {", ".join(names)})')
+        extra.setdefault(node, {})[param] = value
+    return extra
+
+
+def _only(system: System, only: str | None) -> list[str] | None:
+    if only is None:
+        return None
+    names = [spec.name for spec in system.nodes]
+    kept = [name.strip() for name in only.split(',') if name.strip()]
+    if not kept:
+        raise ConfigurationError(f'--only {only!r}: expected NODE,... (nodes: '
+                                 f'{", ".join(names)})')
+    for name in kept:
+        if name not in names:
+            raise ConfigurationError(f'--only {only!r}: no node {name!r} in {system.path} '
+                                     f'(nodes: {", ".join(names)})')
+    return kept
+
+
+def _record_folder(record: str | Path) -> Path:
+    path = Path(record).expanduser().absolute()
+    if path.exists() or path.is_symlink():
+        raise ConfigurationError(f'--record {record}: exists already; a bag is never '
+                                 'overwritten (give a new folder)')
+    parent = path.parent
+    if not parent.is_dir():
+        raise ConfigurationError(f'--record {record}: its parent {parent} is not a folder')
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ConfigurationError(f'--record {record}: its parent {parent} is not writable')
+    return path.resolve()
+
+
+def _check_names(system: System) -> None:
+    problem = namespace_problem(system.namespace)
+    if problem is not None:
+        raise ConfigurationError(f'{system.path}: namespace {system.namespace!r} {problem} '
+                                 '(ROS namespace rules)')
+    for spec in system.nodes:
+        problem = node_name_problem(spec.name)
+        if problem is not None:
+            raise ConfigurationError(f'{system.path}: node name {spec.name!r} {problem} '
+                                     '(ROS node name rules)')
+        for flag, rule in split(['--ros-args', *spec.args])[1]:
+            if flag not in ('-r', '--remap'):
+                continue
+            source, sep, target = (rule or '').partition(':=')
+            if not sep:
+                raise ConfigurationError(f'{system.path}: node {spec.name!r}: remap {rule!r}: '
+                                         'expected FROM:=TO')
+            source = source.rpartition(':')[2] if not source.startswith('__') else source
+            if source in ('__ns', '__node', '__name'):
+                raise ConfigurationError(f'{system.path}: node {spec.name!r}: remap {rule!r}: '
+                                         "the system file's namespace and the node's name "
+                                         'are the launcher\'s to set')
+            for name in (source, target):
+                problem = topic_problem(name, system.namespace, spec.name)
+                if problem is not None:
+                    raise ConfigurationError(f'{system.path}: node {spec.name!r}: remap '
+                                             f'{rule!r}: topic {name!r} {problem} (ROS topic '
+                                             'name rules)')
+
+
+def _check_params_files(system: System) -> None:
+    for spec in system.nodes:
+        for path in spec.params_files:
+            ros_parameters(path, spec.name, system.namespace, required=True)
+
+
+def _check_grid(system: System, cores: dict) -> None:
+    step = cores['dynamics'].sim.step_ns
+    for name, core in cores.items():
+        for topic, period in core.output_periods.items():
+            if period % step:
+                raise ConfigurationError(
+                    f'{system.path}: node {name!r} publishes {topic} every {period / NS_PER_S:g}'
+                    f' s, not a multiple of the dynamics step {step / NS_PER_S:g} s (the '
+                    'lock-step grid)')
+
