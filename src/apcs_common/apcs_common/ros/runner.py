@@ -10,12 +10,19 @@
   own rclpy logger, so that /rosout carries it as well as the console, keeps its /rosout
   writer up until a reader has had time to take it (at most ``ROSOUT_LINGER_S``), and the
   process exits with status 2.
+- SIGINT (Ctrl-C) and SIGTERM only ask the process to stop (``StopSignals``: rclpy's own
+  handlers are off): the spin loop sees the request between callbacks, lingers so that
+  reliable writers deliver their last messages, destroys the nodes and exits 0. A signal
+  therefore never raises inside a callback (a KeyboardInterrupt in a publish logged "[FATAL]
+  Exception in 'subscriptions' callback" and a traceback) nor during start-up.
 """
 
 from __future__ import annotations
 
+import signal
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -34,6 +41,34 @@ LINGER_S = 0.5
 # the bounds leave room for a stalled machine; a node with a reader exits within about 1 s.
 ROSOUT_LINGER_S = 5.0
 ROSOUT_DELIVERY_S = 1.0
+
+
+class StopSignals:
+    """While active (``with StopSignals() as stop``), SIGINT and SIGTERM set ``stop.received``
+    (the signal's number) instead of raising KeyboardInterrupt or shutting rclpy down; the
+    previous handlers come back on exit. Outside the main thread (where Python cannot take
+    signals) it does nothing and ``active`` is False."""
+
+    NUMBERS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self):
+        self.received: int | None = None
+        self.active = threading.current_thread() is threading.main_thread()
+        self._previous: dict = {}
+
+    def __enter__(self) -> StopSignals:
+        if self.active:
+            self._previous = {number: signal.signal(number, self._on_signal)
+                              for number in self.NUMBERS}
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)
+        self._previous = {}
+
+    def _on_signal(self, number: int, _frame) -> None:
+        self.received = number
 
 
 class NodeConfigurationError(ConfigurationError):
@@ -76,23 +111,25 @@ def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = No
     that reliable writers deliver their last messages.
 
     ``args``: the process's command line after the program's name (None: ``sys.argv[1:]``)."""
-    with tempfile.TemporaryDirectory(prefix='apcs-params-') as folder:
+    with StopSignals() as stop, tempfile.TemporaryDirectory(prefix='apcs-params-') as folder:
         argv = normalised(sys.argv[1:] if args is None else list(args), folder)
-        return _run(factories, argv)
+        return _run(factories, argv, stop)
 
 
-def _run(factories: list[tuple[str, Callable]], argv: list[str]) -> int:
+def _run(factories: list[tuple[str, Callable]], argv: list[str], stop: StopSignals) -> int:
     ensure_dds_environment()
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
     from rclpy.impl.implementation_singleton import rclpy_implementation
+    from rclpy.signals import SignalHandlerOptions
     RCLError = rclpy_implementation.RCLError
 
     from .local_bus import current
     bus = current()
     try:
-        rclpy.init(args=[sys.argv[0] if sys.argv else 'apcs', *argv])
+        rclpy.init(args=[sys.argv[0] if sys.argv else 'apcs', *argv],
+                   signal_handler_options=(SignalHandlerOptions.NO if stop.active else None))
     except RCLError as exc:
         print(f'[apcs] error: ROS could not start (the ROS arguments or environment): '
               f'{one_line(exc)}', file=sys.stderr, flush=True)
@@ -102,14 +139,19 @@ def _run(factories: list[tuple[str, Callable]], argv: list[str]) -> int:
     def finished():
         return next((n.exit_code for n in nodes if getattr(n, 'exit_code', None) is not None),
                     None)
+
+    def running():
+        return stop.received is None and rclpy.ok() and finished() is None
     try:
         executor = EventsExecutor()
         for label, factory in factories:
             where = f'{label}: ' if label else ''
+            if stop.received is not None:           # stopped while starting: nothing to run
+                return 0
             try:
                 node = factory()
             except NodeConfigurationError as exc:
-                report_refusal(exc.node, exc)
+                report_refusal(exc.node, exc, stop)
                 return EXIT_CONFIGURATION
             except ApcsError as exc:
                 print(f'[apcs] {where}configuration error: {exc}', file=sys.stderr, flush=True)
@@ -121,11 +163,11 @@ def _run(factories: list[tuple[str, Callable]], argv: list[str]) -> int:
             nodes.append(node)
             executor.add_node(node)
         if bus is None:
-            while rclpy.ok() and finished() is None:
+            while running():
                 executor.spin_once(timeout_sec=0.2)
         else:
             bus.start()
-            while rclpy.ok() and finished() is None:
+            while running():
                 if bus.pending():
                     bus.dispatch()
                     executor.spin_once(timeout_sec=0.0)
@@ -152,16 +194,16 @@ def one_line(error: Exception) -> str:
     return ' '.join(str(error).split())
 
 
-def report_refusal(node, error: Exception) -> None:
+def report_refusal(node, error: Exception, stop: StopSignals | None = None) -> None:
     """Log a node's refused configuration through its logger (console and /rosout), keep the
     node until a /rosout reader has had time to take the message (the rosout writer is
     reliable and transient local: a reader that matches while it exists gets it), then
-    destroy it. Ctrl-C cuts the wait short."""
+    destroy it. Ctrl-C or SIGTERM cuts the wait short."""
     node.get_logger().error(f'configuration error: {error}')
     start = time.monotonic()
     seen = None
     try:
-        while True:
+        while stop is None or stop.received is None:
             now = time.monotonic()
             if seen is None and node.count_subscribers('/rosout') > 0:
                 seen = now

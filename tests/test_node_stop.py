@@ -1,0 +1,80 @@
+"""Nodes stop without tracebacks (apcs_common.ros.runner): a SIGINT or SIGTERM that arrives
+while a callback publishes, or while the nodes are being created, ends the process with
+status 0 and nothing but its own lines on the console."""
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from launching import domain_id
+
+# A node run by the runner whose callback signals its own process, then goes on publishing:
+# the signal arrives inside the callback, between two publishes. With rclpy's handlers the
+# KeyboardInterrupt was raised there and the executor logged "[FATAL] Exception in
+# 'subscriptions' callback" (here 'timers') with a traceback.
+SCRIPT = textwrap.dedent('''
+    import os, signal, sys, time
+    from rclpy.node import Node
+    from std_msgs.msg import String
+    from apcs_common.ros.runner import run_nodes
+
+    number = getattr(signal, sys.argv[1])
+    where = sys.argv[2]
+
+    class Chatty(Node):
+        def __init__(self, name):
+            super().__init__(name)
+            self.pub = self.create_publisher(String, 'chatter', 10)
+            self.create_timer(0.05, self.tick)
+            self.ticks = 0
+
+        def tick(self):
+            self.ticks += 1
+            if where == 'callback' and self.ticks == 2:
+                os.kill(os.getpid(), number)
+                for k in range(20):
+                    self.pub.publish(String(data=str(k)))
+                    time.sleep(0.005)
+                print('callback completed', flush=True)
+
+    def second():
+        if where == 'startup':
+            os.kill(os.getpid(), number)
+            time.sleep(0.2)
+            print('factory completed', flush=True)
+        return Chatty('second')
+
+    sys.exit(run_nodes([('first', lambda: Chatty('first')), ('second', second)], []))
+''')
+
+
+def run_script(tmp_path, signal_name, where):
+    script = tmp_path / 'node.py'
+    script.write_text(SCRIPT)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id()))
+    from apcs_common.environment import ensure_dds_environment
+    ensure_dds_environment(env)
+    return subprocess.run([sys.executable, str(script), signal_name, where], env=env,
+                          capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+
+
+@pytest.mark.parametrize('signal_name', ['SIGINT', 'SIGTERM'])
+def test_a_signal_during_a_callback_lets_it_complete_and_the_node_stops_cleanly(tmp_path,
+                                                                                signal_name):
+    result = run_script(tmp_path, signal_name, 'callback')
+    output = result.stdout + result.stderr
+    assert result.returncode == 0, output
+    assert 'callback completed' in output
+    assert 'Traceback' not in output and 'FATAL' not in output and 'Error occurred' not in output
+
+
+def test_a_ctrl_c_while_the_nodes_are_created_stops_before_spinning_without_a_traceback(
+        tmp_path):
+    result = run_script(tmp_path, 'SIGINT', 'startup')
+    output = result.stdout + result.stderr
+    assert result.returncode == 0, output
+    assert 'factory completed' in output
+    assert 'Traceback' not in output and 'KeyboardInterrupt' not in output
