@@ -29,6 +29,7 @@ taken by the launch itself, at the moment the run starts).
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import math
 import os
 from pathlib import Path
@@ -37,6 +38,7 @@ from typing import Any
 from apcs_common.errors import ConfigurationError
 from apcs_common.lockstep import NS_PER_S
 from apcs_common.params import ros_parameters
+from apcs_common.resources import find_executable
 from apcs_common.rosargs import split
 from apcs_common.rosnames import namespace_problem, node_name_problem, topic_problem
 
@@ -108,6 +110,7 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
     record_path = _record_folder(record) if record is not None else None
     _check_names(system)
     _check_params_files(system)
+    _check_programs(system, engine)
     if 'dynamics' not in names:
         raise ConfigurationError(f'{system.path}: no node named dynamics; a run needs one '
                                  f'(its end_time ends the run; nodes: {", ".join(names)})')
@@ -214,7 +217,10 @@ def _check_names(system: System) -> None:
         for flag, rule in split(['--ros-args', *spec.args])[1]:
             if flag not in ('-r', '--remap'):
                 continue
-            source, sep, target = (rule or '').partition(':=')
+            if rule is None:
+                raise ConfigurationError(f'{system.path}: node {spec.name!r}: args: {flag} '
+                                         'without a rule; expected -r FROM:=TO')
+            source, sep, target = rule.partition(':=')
             if not sep:
                 raise ConfigurationError(f'{system.path}: node {spec.name!r}: remap {rule!r}: '
                                          'expected FROM:=TO')
@@ -229,6 +235,39 @@ def _check_names(system: System) -> None:
                     raise ConfigurationError(f'{system.path}: node {spec.name!r}: remap '
                                              f'{rule!r}: topic {name!r} {problem} (ROS topic '
                                              'name rules)')
+
+
+def _check_programs(system: System, engine: str) -> None:
+    """What starts each node exists: its executable (a process of its own), or its
+    component's module (composed); found, not imported or run."""
+    from .launch import containers_of
+    if engine == 'inprocess':
+        return
+    composed = {name for members in containers_of(system, engine == 'composed').values()
+                for name in members}
+    for label in containers_of(system, engine == 'composed'):
+        problem = node_name_problem(label)
+        if problem is not None:
+            raise ConfigurationError(f'{system.path}: container name {label!r} {problem} '
+                                     '(ROS node name rules)')
+    for spec in system.nodes:
+        if spec.name not in composed:
+            try:
+                find_executable(spec.executable, spec.package)
+            except ConfigurationError as error:
+                raise ConfigurationError(f'{system.path}: node {spec.name!r}: {error}') from None
+            continue
+        if not spec.component:
+            raise ConfigurationError(f'{system.path}: node {spec.name!r} has no component '
+                                     'class and cannot be composed')
+        module = spec.component.partition(':')[0]
+        try:
+            found = importlib.util.find_spec(module)
+        except (ImportError, ValueError):
+            found = None
+        if found is None:
+            raise ConfigurationError(f'{system.path}: node {spec.name!r}: component '
+                                     f'{spec.component!r}: no module {module!r}')
 
 
 def _check_params_files(system: System) -> None:
