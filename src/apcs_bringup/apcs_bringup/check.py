@@ -20,7 +20,8 @@ naming the first thing that is wrong. It covers:
   summary as not checked;
 - the timing grid: every period a node publishes at is a multiple of the dynamics' step, and
   every input period of the dynamics equals its publisher's (``launch.derive_input_periods``);
-- ``--record``: the folder does not exist yet and its parent is a writable folder.
+- ``--record``: the folder does not exist yet and one can be made in its parent (a folder is
+  made there and removed at once).
 
 It starts nothing: no process, no rclpy, no DDS participant, no domain-id lease (the lease is
 taken by the launch itself, at the moment the run starts).
@@ -32,6 +33,7 @@ import dataclasses
 import importlib.util
 import math
 import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -199,8 +201,11 @@ def _record_folder(record: str | Path) -> Path:
     parent = path.parent
     if not parent.is_dir():
         raise ConfigurationError(f'--record {record}: its parent {parent} is not a folder')
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ConfigurationError(f'--record {record}: its parent {parent} is not writable')
+    try:        # os.access says yes to root on a read-only or virtual file system (/proc)
+        os.rmdir(tempfile.mkdtemp(prefix='.apcs-check-', dir=parent))
+    except OSError as error:
+        raise ConfigurationError(f'--record {record}: cannot create a folder in {parent} '
+                                 f'({error.strerror})') from None
     return path.resolve()
 
 
