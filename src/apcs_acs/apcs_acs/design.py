@@ -36,6 +36,8 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 import scipy.optimize
+from apcs_common.cliargs import PLOT_EXTENSIONS, entry_point, existing_file, finite_float, \
+    output_file
 
 from . import filters
 from .controller import coefficients
@@ -445,23 +447,27 @@ def plot_loops(plant, params: AcsParams, path, lock_drive: bool = True) -> None:
     plt.close(figure)
 
 
+@entry_point('apcs-acs-design')
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog='apcs-acs-design',
         description='Margins of the ACS loops on a linear plant (src/apcs_acs/README.md).')
-    parser.add_argument('plant', help='plant file, e.g. ros2_ws/config/plants/ets6.yaml or '
+    parser.add_argument('plant', type=existing_file(),
+                        help='plant file, e.g. ros2_ws/config/plants/ets6.yaml or '
                         'package://apcs_dynamics/config/plants/ets6.yaml')
-    parser.add_argument('--params', default='package://apcs_acs/config/acs.yaml',
+    parser.add_argument('--params', type=existing_file(),
+                        default='package://apcs_acs/config/acs.yaml',
                         help='ROS 2 parameter file of the acs node, a path or '
                         'package://<pkg>/<path> (default: %(default)s)')
-    parser.add_argument('--paddle-angles', type=float, nargs='+', default=[0.0, 90.0],
+    parser.add_argument('--paddle-angles', type=finite_float, nargs='+', default=[0.0, 90.0],
                         metavar='DEG', help='solar array drive angles to analyse [deg]')
     parser.add_argument('--drive', choices=('locked', 'free'), default='locked',
                         help='APM drive held by the ADCS (default) or free (no ADCS)')
     parser.add_argument('--others', choices=('closed', 'open'), default='closed',
                         help='the other two axes closed (default) or open')
     parser.add_argument('--json', action='store_true', help='print JSON instead of tables')
-    parser.add_argument('--plot', metavar='PNG', help='write a Bode plot of the loops')
+    parser.add_argument('--plot', metavar='PNG', type=output_file(*PLOT_EXTENSIONS),
+                        help='write a Bode plot of the loops (.png, .pdf, .svg, ...)')
     args = parser.parse_args(argv)
     from apcs_common.errors import ApcsError
     from apcs_dynamics.plant import Plant
@@ -474,7 +480,7 @@ def main(argv: list[str] | None = None) -> int:
             turned = Plant(rotate_paddles(plant.params, math.radians(angle)))
             cases[angle] = analyse(turned, params, args.drive == 'locked', args.others)
     except ApcsError as exc:
-        print(f'apcs-acs-design: {exc}', file=sys.stderr)
+        print(f'apcs-acs-design: error: {exc}', file=sys.stderr)
         return 2
     if args.json:
         print(json.dumps({f'{angle:g}': [r.as_dict() for r in results]

@@ -32,6 +32,8 @@ from pathlib import Path
 import numpy as np
 import scipy.signal
 
+from apcs_common.cliargs import entry_point, existing_file, finite_float, output_folder, \
+    ros_namespace
 from apcs_common.errors import ApcsError
 
 from .bag import BagError, read_messages
@@ -81,11 +83,6 @@ def load(bag: Path, namespace: str, extra: dict[str, tuple[str, str]]) -> dict:
     except (AttributeError, IndexError) as exc:
         raise BagError(f'{bag}: a field of --excitation/--response does not exist: {exc}') \
             from None
-    except Exception as exc:  # rosbags raises its own reader errors for damaged files
-        if type(exc).__module__.startswith('rosbags'):
-            raise BagError(f'{bag}: cannot read the bag ({type(exc).__name__}: {exc}); if it '
-                           'was cut short by a crash, apcs-bag-salvage recovers it') from None
-        raise
     if not beam:
         raise BagError(f'{bag}: no {ns}/truth/beam messages; expected a recorded apcs run')
     for name, rows in custom.items():
@@ -330,19 +327,25 @@ def _topic_field(text: str, option: str) -> tuple[str, str]:
     return topic, path
 
 
+@entry_point('apcs-analyze')
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='apcs-analyze', description=__doc__.split('\n')[0])
     parser.add_argument('bag')
-    parser.add_argument('--out', help='folder for analysis.md, analysis.json and plots')
+    parser.add_argument('--out', type=output_folder,
+                        help='folder for analysis.md, analysis.json and plots')
     parser.add_argument('--json', action='store_true', help='print the figures as JSON')
-    parser.add_argument('--start', type=float, help='analyse from this time [s]')
-    parser.add_argument('--end', type=float, help='analyse up to this time [s]')
+    parser.add_argument('--start', type=finite_float, help='analyse from this time [s]')
+    parser.add_argument('--end', type=finite_float, help='analyse up to this time [s]')
     parser.add_argument('--excitation', help='TOPIC:FIELD of the excitation')
     parser.add_argument('--response', help='TOPIC:FIELD of the response')
-    parser.add_argument('--namespace', default='/apcs')
-    parser.add_argument('--plant', help='plant file of the run: adds each reflector\'s share '
+    parser.add_argument('--namespace', type=ros_namespace, default='/apcs')
+    parser.add_argument('--plant', type=existing_file(),
+                        help='plant file of the run: adds each reflector\'s share '
                         'of the pointing error (K_V xi) against the 0.001 deg budget')
     args = parser.parse_args(argv)
+    if args.start is not None and args.end is not None and not args.start < args.end:
+        parser.error(f'argument --end: {args.end:g} s: expected later than --start '
+                     f'{args.start:g} s')
     bag = Path(args.bag)
     try:
         if bool(args.excitation) != bool(args.response):

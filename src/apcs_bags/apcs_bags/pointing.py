@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from apcs_common.cliargs import entry_point, output_folder, ros_namespace
 from apcs_common.errors import ApcsError
 
 from .bag import BagError, read_messages
@@ -178,12 +179,14 @@ def plot(series: dict[str, Series], path: Path) -> None:
     plt.close(figure)
 
 
+@entry_point('apcs-pointing')
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='apcs-pointing', description=__doc__.split('\n')[0])
     parser.add_argument('bag', help='bag folder')
-    parser.add_argument('--namespace', default='/apcs')
+    parser.add_argument('--namespace', type=ros_namespace, default='/apcs')
     parser.add_argument('--json', action='store_true', help='print the figures as JSON')
-    parser.add_argument('--out', help='folder for pointing.json, pointing.md and pointing.png')
+    parser.add_argument('--out', type=output_folder,
+                        help='folder for pointing.json, pointing.md and pointing.png')
     args = parser.parse_args(argv)
     try:
         series = load_series(args.bag, args.namespace)

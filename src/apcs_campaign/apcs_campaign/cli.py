@@ -8,40 +8,60 @@ results.csv and results.parquet (one row per run), timing.csv, report.md, report
 per metric, and with ``--keep-bags K`` the bags of the K worst runs (bags/run-<n>), each run
 again with recording (a run depends on its inputs only, so it is the same run).
 Exit status 0 when every run finished, 1 when some failed (their rows say why), 2 for a
-campaign file or an argument that cannot be run (one line naming it).
+campaign file or an argument that cannot be run (one line naming it), 130 on Ctrl-C (the runs
+done are in runs.jsonl: ``--resume`` goes on).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
+from urllib.parse import urlsplit
 
+from apcs_common.cliargs import EXIT_INTERRUPTED, entry_point, nonnegative_int, output_folder
 from apcs_common.errors import ApcsError
 
 EXIT_FAILED_RUNS = 1
 EXIT_USAGE = 2
+MAX_WORKERS_PER_CPU = 4
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'{text!r} is not an integer') from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f'{value} is negative; expected >= 0')
+def _workers(text: str) -> int:
+    value = nonnegative_int(text)
+    cpus = os.cpu_count() or 1
+    if value > MAX_WORKERS_PER_CPU * cpus:
+        raise argparse.ArgumentTypeError(
+            f'{value}: expected at most {MAX_WORKERS_PER_CPU} per CPU ({cpus} CPUs here: '
+            f'<= {MAX_WORKERS_PER_CPU * cpus}); more processes only share the same CPUs')
     return value
+
+
+def _scheduler(text: str) -> str:
+    """tcp://HOST:PORT or tls://HOST:PORT, the port in 1..65535."""
+    expected = f'{text!r}: expected tcp://HOST:PORT (or tls://), PORT in 1..65535'
+    parts = urlsplit(text)
+    try:
+        port = parts.port
+    except ValueError:
+        raise argparse.ArgumentTypeError(expected) from None
+    if parts.scheme not in ('tcp', 'tls') or not parts.hostname or port is None or port == 0 \
+            or parts.path or parts.query or parts.fragment:
+        raise argparse.ArgumentTypeError(expected)
+    return text
 
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='apcs-campaign', description=__doc__.split('\n')[0])
     p.add_argument('campaign', help='campaign file (YAML)')
-    p.add_argument('--out', help='output folder (default out/campaigns/<name>)')
-    p.add_argument('--workers', type=_positive_int,
+    p.add_argument('--out', type=output_folder,
+                   help='output folder (default out/campaigns/<name>)')
+    p.add_argument('--workers', type=_workers,
                    help='Dask worker processes on this machine (default: one per CPU); 0: run '
                         'in this process, without Dask')
-    p.add_argument('--scheduler', metavar='ADDRESS',
+    p.add_argument('--scheduler', metavar='ADDRESS', type=_scheduler,
                    help='an existing Dask scheduler (tcp://HOST:PORT) to send the runs to')
     p.add_argument('--resume', action='store_true',
                    help='continue the campaign in --out: runs already done are not run again')
@@ -49,27 +69,29 @@ def parser() -> argparse.ArgumentParser:
                    help='transport of the runs (default: the campaign file\'s, inprocess); '
                         'composed: each run apcs-launch --compose --record, over DDS on a '
                         'leased domain id')
-    p.add_argument('--keep-bags', type=_positive_int, metavar='K',
+    p.add_argument('--keep-bags', type=nonnegative_int, metavar='K',
                    help='record the K worst runs (by the first metric with a budget) as bags')
     p.add_argument('--quiet', action='store_true', help='no progress line')
     return p
 
 
+@entry_point('apcs-campaign')
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     from . import execute, report
     from .run import prepare
     from .spec import load_campaign
     try:
-        if args.scheduler is not None and not args.scheduler.startswith(('tcp://', 'tls://')):
-            raise ApcsError(f'--scheduler {args.scheduler!r}: expected tcp://HOST:PORT')
         campaign = load_campaign(args.campaign)
         if args.engine is not None:
             import dataclasses
             campaign = dataclasses.replace(campaign, engine=args.engine)
-        out = Path(args.out) if args.out else Path('out/campaigns') / campaign.name
-        if out.exists() and not out.is_dir():
-            raise ApcsError(f'--out {out}: exists and is not a folder')
+        out = args.out
+        if out is None:
+            try:
+                out = output_folder(str(Path('out/campaigns') / campaign.name))
+            except argparse.ArgumentTypeError as exc:
+                raise ApcsError(f'the default --out: {exc}') from None
         prepared = prepare(campaign)
         print(f'[apcs-campaign] {campaign.name}: {len(prepared.samples)} runs of '
               f'{campaign.duration:g} s ({campaign.plan} plan, seed {campaign.seed}) -> {out}',
@@ -88,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print('apcs-campaign: interrupted; the runs done are in runs.jsonl (--resume goes on)',
               file=sys.stderr)
-        return EXIT_FAILED_RUNS
+        return EXIT_INTERRUPTED
     print(f'[apcs-campaign] wrote {out}/results.csv, results.parquet, report.md, '
           f'report.json: {summary["finished"]} of {summary["runs"]} runs finished',
           file=sys.stderr)

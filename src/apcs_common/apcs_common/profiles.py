@@ -16,14 +16,32 @@ import ipaddress
 import sys
 from xml.sax.saxutils import quoteattr
 
+from .cliargs import entry_point, output_file
 from .errors import ConfigurationError
+
+
+BROADCAST = ipaddress.IPv4Address('255.255.255.255')
 
 
 def _address(text: str) -> str:
     try:
-        return str(ipaddress.IPv4Address(text.strip()))
+        address = ipaddress.IPv4Address(text.strip())
     except ipaddress.AddressValueError:
         raise ConfigurationError(f'{text!r} is not an IPv4 address') from None
+    if address.is_multicast or address.is_unspecified or address == BROADCAST:
+        raise ConfigurationError(f'{text!r} is not the unicast address of a host')
+    return str(address)
+
+
+def _address_argument(text: str) -> str:
+    try:
+        return _address(text)
+    except ConfigurationError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _addresses_argument(text: str) -> list[str]:
+    return [_address_argument(part) for part in text.split(',')]
 
 
 def multihost_profile(own_address: str, peers: list[str], max_participants: int = 32) -> str:
@@ -77,21 +95,29 @@ def multihost_profile(own_address: str, peers: list[str], max_participants: int 
 '''
 
 
+@entry_point('apcs-dds-profile')
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='apcs-dds-profile',
                                      description='write a multi-host Fast DDS profile')
-    parser.add_argument('--address', required=True, help="this host's IPv4 address")
-    parser.add_argument('--peers', required=True, help='comma-separated addresses of all hosts')
-    parser.add_argument('--output', help='file to write (default: standard output)')
+    parser.add_argument('--address', required=True, type=_address_argument,
+                        help="this host's IPv4 address")
+    parser.add_argument('--peers', required=True, type=_addresses_argument,
+                        help='comma-separated addresses of all hosts')
+    parser.add_argument('--output', type=output_file('.xml'),
+                        help='file to write, .xml (default: standard output)')
     args = parser.parse_args(argv)
     try:
-        text = multihost_profile(args.address, args.peers.split(','))
+        text = multihost_profile(args.address, args.peers)
     except ConfigurationError as exc:
         print(f'apcs-dds-profile: error: {exc}', file=sys.stderr)
         return 2
     if args.output:
-        with open(args.output, 'w', encoding='utf-8') as handle:
-            handle.write(text)
+        try:
+            args.output.write_text(text, encoding='utf-8')
+        except OSError as exc:
+            print(f'apcs-dds-profile: error: {args.output}: {exc.strerror or exc}',
+                  file=sys.stderr)
+            return 2
     else:
         sys.stdout.write(text)
     return 0

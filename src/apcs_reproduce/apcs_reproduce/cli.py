@@ -22,6 +22,8 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+from apcs_common.cliargs import entry_point, output_folder
+
 from .claim import Claim
 
 FIGURES = ('fig5', 'fig7', 'fig9', 'fig11', 'fig12', 'table3_campaign')
@@ -99,11 +101,12 @@ def write_report(out: Path, report: dict[str, Any]) -> None:
     (out / 'report.md').write_text(markdown(report))
 
 
+@entry_point('apcs-reproduce')
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog='apcs-reproduce', description=__doc__.split('\n\n')[0],
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--out', type=Path, required=True, help='output directory')
+    parser.add_argument('--out', type=output_folder, required=True, help='output directory')
     parser.add_argument('--only', default=','.join(FIGURES),
                         help=f'comma-separated figures out of {",".join(FIGURES)}')
     parser.add_argument('--quick', action='store_true',

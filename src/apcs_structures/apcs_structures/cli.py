@@ -27,23 +27,29 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-import yaml
+from apcs_common.cliargs import entry_point, existing_file, finite_float, float_in, \
+    non_empty, output_file, positive_float, positive_int
 
-from .errors import FEDataError, ParameterError
-from .modalset import ModalSet
+# NumPy, PyYAML and the readers load in main, where a Ctrl-C is entry_point's one line
 
 KINDS = ('reflector', 'paddle', 'generic')
+DAMPING = float_in(0.0, 1.0, high_open=True)        # a modal damping ratio [1]
 
 
-def _vector(values, what: str, size: int) -> np.ndarray:
+def _vector(values, what: str, size: int):
+    import numpy as np
+
+    from .errors import ParameterError
     array = np.asarray(values, dtype=float)
     if array.size != size or not np.all(np.isfinite(array)):
         raise ParameterError(f'{what}: got {values}, expected {size} finite numbers')
     return array
 
 
-def _dcm(values) -> np.ndarray:
+def _dcm(values):
+    import numpy as np
+
+    from .errors import ParameterError
     if values is None:
         return np.eye(3)
     dcm = _vector(values, '--dcm', 9).reshape(3, 3)
@@ -55,14 +61,17 @@ def _dcm(values) -> np.ndarray:
     return dcm
 
 
-def _body_origin(args, origin: np.ndarray, dcm: np.ndarray) -> np.ndarray:
+def _body_origin(args, origin, dcm):
     """R of Eq. 16: --body-origin, else O_A seen from an FE origin at the body origin."""
     if args.body_origin is None:
         return dcm @ origin
     return _vector(args.body_origin, '--body-origin', 3)
 
 
-def _load_matrix(path: Path) -> np.ndarray:
+def _load_matrix(path: Path):
+    import numpy as np
+
+    from .errors import ParameterError
     try:
         return np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError) as exc:
@@ -70,7 +79,8 @@ def _load_matrix(path: Path) -> np.ndarray:
             from None
 
 
-def appendage_yaml(modal_set: ModalSet, kind: str, origin_B, dcm_BA, source: str) -> str:
+def appendage_yaml(modal_set, kind: str, origin_B, dcm_BA, source: str) -> str:
+    import yaml
     entry = modal_set.appendage_mapping(modal_set.name, kind, origin_B, dcm_BA, source)
     text = yaml.safe_dump({'appendages': [entry]}, sort_keys=False, width=99)
     return (f'# apcs-fe: {modal_set.mode_count} interface-fixed modes of {modal_set.name!r}, '
@@ -98,6 +108,7 @@ def import_ccx(args) -> int:
 
 
 def _grid_list(text: str) -> list[int]:
+    from .errors import ParameterError
     try:
         grids = [int(part) for part in text.split(',') if part.strip()]
     except ValueError:
@@ -109,6 +120,9 @@ def _grid_list(text: str) -> list[int]:
 
 
 def _boom_yaml(result, tip: int, origin_B, dcm_BA, source: str) -> str:
+    import numpy as np
+    import yaml
+
     from .nastran import grid_shapes
     ms = result.modal_set
     position, translation, rotation = grid_shapes(result, tip)
@@ -129,12 +143,12 @@ def _boom_yaml(result, tip: int, origin_B, dcm_BA, source: str) -> str:
 
 
 def import_nastran(args) -> int:
+    import numpy as np
+
     from .nastran import import_nastran as run_import
     origin = _vector(args.origin, '--origin', 3)
     dcm = _dcm(args.dcm)
     damping = 0.005 if args.damping is None else args.damping
-    if not 0.0 <= damping < 1.0:
-        raise ParameterError(f'--damping {damping!r}, expected a ratio in [0, 1)')
     result = run_import(args.deck, args.op2, _grid_list(args.interface), origin, args.name,
                         damping=damping, mass=args.mass, count=args.modes,
                         max_frequency=args.max_frequency, mass_fraction=args.mass_fraction)
@@ -166,6 +180,8 @@ def import_nastran(args) -> int:
 
 
 def import_flex42(args) -> int:
+    import numpy as np
+
     from .flex42 import flex42_to_modal_set, read_flex42, read_nodes42
     origin = _vector(args.origin, '--origin', 3)
     nodes = read_nodes42(args.nodes) if args.nodes else None
@@ -194,9 +210,12 @@ def import_flex42(args) -> int:
 
 
 def export_flex42(args) -> int:
+    import numpy as np
     from apcs_dynamics.plant import load_plant
 
+    from .errors import ParameterError
     from .flex42 import modal_set_to_flex42, write_flex42
+    from .modalset import ModalSet
     plant = load_plant(args.plant)
     app = next((a for a in plant.appendages if a.name == args.appendage), None)
     if app is None:
@@ -221,71 +240,82 @@ def parser() -> argparse.ArgumentParser:
     sub = top.add_subparsers(dest='command', required=True)
 
     def placement(p):
-        p.add_argument('--origin', nargs=3, type=float, required=True, metavar=('X', 'Y', 'Z'),
+        p.add_argument('--origin', nargs=3, type=finite_float, required=True,
+                       metavar=('X', 'Y', 'Z'),
                        help='O_A, about which H is taken, in FE coordinates [m]')
-        p.add_argument('--name', required=True, help='appendage name')
+        p.add_argument('--name', required=True, type=non_empty, help='appendage name')
         p.add_argument('--kind', choices=KINDS, default='generic')
-        p.add_argument('--body-origin', nargs=3, type=float, metavar=('X', 'Y', 'Z'),
+        p.add_argument('--body-origin', nargs=3, type=finite_float, metavar=('X', 'Y', 'Z'),
                        help='R: O_A in the body frame [m] (default: --dcm times --origin, '
                             'the FE origin at the body origin)')
-        p.add_argument('--dcm', nargs=9, type=float,
+        p.add_argument('--dcm', nargs=9, type=finite_float,
                        help='C_A^S, FE axes to body axes, row by row (default: identity)')
-        p.add_argument('--out', type=Path, help='write here instead of standard output')
+        p.add_argument('--out', type=output_file('.yaml', '.yml'),
+                       help='write here instead of standard output (a .yaml file)')
 
     ccx = sub.add_parser('import-ccx', help='a CalculiX *FREQUENCY job (.dat, .frd, .inp)')
     ccx.add_argument('job', type=Path)
     placement(ccx)
-    ccx.add_argument('--damping', type=float, default=0.005, help='modal damping ratio [1]')
+    ccx.add_argument('--damping', type=DAMPING, default=0.005,
+                     help='modal damping ratio [1], in [0, 1)')
     ccx.set_defaults(run=import_ccx)
 
     nastran = sub.add_parser('import-nastran', help='a NASTRAN SOL 103 deck and its OP2')
-    nastran.add_argument('deck', type=Path, help='the BDF (bulk data) of the SOL 103 run')
-    nastran.add_argument('op2', type=Path, help='its OP2, with the eigenvectors of every grid')
+    nastran.add_argument('deck', type=existing_file(),
+                         help='the BDF (bulk data) of the SOL 103 run')
+    nastran.add_argument('op2', type=existing_file(),
+                         help='its OP2, with the eigenvectors of every grid')
     nastran.add_argument('--interface', required=True, metavar='GRID[,GRID...]',
                          help='grid IDs where the appendage is clamped to the body')
     placement(nastran)
-    nastran.add_argument('--mass', type=Path, metavar='MGG.op4',
+    nastran.add_argument('--mass', type=existing_file(), metavar='MGG.op4',
                          help='binary OUTPUT4 file with MGG (default: the deck\'s masses '
                               'lumped at its grids)')
-    nastran.add_argument('--modes', type=int, metavar='N', help='keep the lowest N modes')
-    nastran.add_argument('--max-frequency', type=float, metavar='HZ',
+    nastran.add_argument('--modes', type=positive_int, metavar='N',
+                         help='keep the lowest N modes')
+    nastran.add_argument('--max-frequency', type=positive_float, metavar='HZ',
                          help='keep the modes at or below HZ')
-    nastran.add_argument('--mass-fraction', type=float, metavar='F',
+    nastran.add_argument('--mass-fraction', type=float_in(0.0, 1.0, low_open=True),
+                         metavar='F',
                          help='keep the fewest lowest modes that carry F (0..1) of the free '
                               'mass in every translation')
-    nastran.add_argument('--damping', type=float, help='modal damping ratio [1] (default '
-                         '0.005)')
-    nastran.add_argument('--tip', type=int, metavar='GRID',
+    nastran.add_argument('--damping', type=DAMPING, help='modal damping ratio [1], in [0, 1) '
+                         '(default 0.005)')
+    nastran.add_argument('--tip', type=positive_int, metavar='GRID',
                          help='write a subreflector boom section, GRID the drive centre')
-    nastran.add_argument('--shapes-out', type=Path, metavar='FILE.npz',
+    nastran.add_argument('--shapes-out', type=output_file('.npz'), metavar='FILE.npz',
                          help='also write the node shapes (for K_V or K_E)')
     nastran.set_defaults(run=import_nastran)
 
     flex = sub.add_parser('import-flex42', help='a NASA 42 Flex file')
-    flex.add_argument('flex', type=Path)
+    flex.add_argument('flex', type=existing_file())
     placement(flex)
-    flex.add_argument('--mass', type=float, help='appendage mass [kg] (42 keeps it in the SC '
+    flex.add_argument('--mass', type=positive_float, help='appendage mass [kg] (42 keeps it in the SC '
                       'file, not the Flex file)')
-    flex.add_argument('--center-of-mass', nargs=3, type=float, metavar=('X', 'Y', 'Z'))
-    flex.add_argument('--nodes', type=Path, help="42 Node file (the Flex file's node positions)")
-    flex.add_argument('--node-mass-matrix', type=Path,
+    flex.add_argument('--center-of-mass', nargs=3, type=finite_float, metavar=('X', 'Y', 'Z'))
+    flex.add_argument('--nodes', type=existing_file(),
+                      help="42 Node file (the Flex file's node positions)")
+    flex.add_argument('--node-mass-matrix', type=existing_file('.npy'),
                       help='(6N, 6N) FE mass matrix of the nodes, .npy: needed when the Flex '
                            "file's Pf and Hf are zero (42's NASTRAN converter writes zeros)")
     flex.add_argument('--allow-zero-coupling', action='store_true',
                       help='accept Pf = Hf = 0 as P = H = 0 (free-free modes)')
-    flex.add_argument('--damping', type=float, help="override the file's modal damping [1]")
+    flex.add_argument('--damping', type=DAMPING,
+                      help="override the file's modal damping [1], in [0, 1)")
     flex.set_defaults(run=import_flex42)
 
     export = sub.add_parser('export-flex42', help='one appendage of a plant file to 42')
-    export.add_argument('plant', type=Path)
-    export.add_argument('--appendage', required=True)
-    export.add_argument('--out', type=Path, required=True)
+    export.add_argument('plant', type=existing_file())
+    export.add_argument('--appendage', required=True, type=non_empty)
+    export.add_argument('--out', type=output_file(), required=True)
     export.set_defaults(run=export_flex42)
     return top
 
 
+@entry_point('apcs-fe')
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    from .errors import FEDataError, ParameterError
     try:
         return args.run(args)
     except (FEDataError, ParameterError, OSError) as exc:

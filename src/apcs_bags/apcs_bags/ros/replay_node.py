@@ -18,20 +18,45 @@ import importlib
 import sys
 import time
 
+from apcs_common.cliargs import entry_point, nonnegative_float, topic_names
 from apcs_common.environment import ensure_dds_environment
 from apcs_common.errors import ApcsError
 from apcs_common.rosargs import split
+from apcs_common.rosnames import topic_problem
 
-from ..bag import BagError, iter_raw
+from ..bag import BagError, checked, iter_raw
 
 
 def message_class(msgtype: str):
-    package, _, name = msgtype.partition('/msg/')
-    return getattr(importlib.import_module(f'{package}.msg'), name)
+    """The Python message class of ``msgtype`` (``pkg/msg/Name``).
+
+    Raises:
+        BagError: no such message package or type here.
+    """
+    package, sep, name = msgtype.partition('/msg/')
+    try:
+        if not (package and sep and name):
+            raise ImportError('not of the form pkg/msg/Name')
+        return getattr(importlib.import_module(f'{package}.msg'), name)
+    except (ImportError, AttributeError) as exc:
+        raise BagError(f'message type {msgtype!r} cannot be imported here ({exc})') from None
 
 
 def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str],
            clock: bool, start_delay: float = 1.0, ros_args: list[str] | None = None) -> int:
+    # the bag checked whole, and every type found, before ROS starts
+    checked_bag = checked(bag)
+    missing = sorted(set(topics or ()) - set(checked_bag.topics))
+    if missing:
+        raise BagError(f'{bag}: no topic(s) {missing}; the bag has '
+                       f'{sorted(checked_bag.topics)}')
+    classes = {}
+    for name, topic in checked_bag.topics.items():
+        if topics is None or name in topics:
+            try:
+                classes[topic.msgtype] = message_class(topic.msgtype)
+            except BagError as exc:
+                raise BagError(f'{bag}: topic {name!r}: {exc}') from None
     ensure_dds_environment()
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -60,7 +85,7 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
         clock_pub = node.create_publisher(Clock, '/clock', LOCKSTEP_QOS) if clock else None
         wall0 = None
         last_clock = -1
-        for topic, msgtype, stamp, data in iter_raw(bag, topics):
+        for topic, msgtype, stamp, data in iter_raw(checked_bag, topics):
             if topic == '/clock' and clock_pub is not None:
                 publisher = clock_pub
             else:
@@ -68,7 +93,7 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
                 publisher = publishers.get(name)
                 if publisher is None:
                     qos = DIAGNOSTICS_QOS if topic == '/diagnostics' else LOCKSTEP_QOS
-                    publisher = node.create_publisher(message_class(msgtype), name, qos)
+                    publisher = node.create_publisher(classes[msgtype], name, qos)
                     publishers[name] = publisher
             if wall0 is None:
                 wait(start_delay)                # let readers match before the first message
@@ -93,32 +118,38 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
     return 0
 
 
+def _remap_rule(text: str) -> tuple[str, str]:
+    """FROM:=TO: a topic of the bag (absolute) and the name to publish it under."""
+    source, sep, target = text.partition(':=')
+    if not (source and sep and target):
+        raise argparse.ArgumentTypeError(f'{text!r}: expected FROM:=TO')
+    topic_names(source)
+    problem = topic_problem(target, '/', 'replay')
+    if problem is not None:
+        raise argparse.ArgumentTypeError(f'{text!r}: the topic name {target!r} {problem}')
+    return source, target
+
+
+@entry_point('apcs-replay')
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog='apcs-replay', description=__doc__.split('\n')[0],
         epilog="The node 'replay' declares no ROS parameters: these options configure it. "
         'ROS arguments follow them: --ros-args -r __ns:=NAMESPACE ...')
     parser.add_argument('bag', help='bag folder')
-    parser.add_argument('--rate', type=float, default=1.0,
+    parser.add_argument('--rate', type=nonnegative_float, default=1.0,
                         help='bag seconds per wall second (0: as fast as possible)')
-    parser.add_argument('--topics', help='comma-separated topics to replay (default: all)')
-    parser.add_argument('--remap', action='append', default=[], metavar='FROM:=TO')
+    parser.add_argument('--topics', type=topic_names,
+                        help='comma-separated topics to replay (default: all)')
+    parser.add_argument('--remap', action='append', default=[], metavar='FROM:=TO',
+                        type=_remap_rule, help='publish topic FROM of the bag as TO')
     parser.add_argument('--no-clock', action='store_true', help='do not publish /clock')
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(split(argv)[0])       # the ROS arguments are rcl's
-    remap = {}
-    for item in args.remap:
-        source, sep, target = item.partition(':=')
-        if not (source and sep and target):
-            print(f'apcs-replay: error: --remap {item!r}: expected FROM:=TO', file=sys.stderr)
-            return 2
-        remap[source] = target
-    if args.rate < 0:
-        print(f'apcs-replay: error: --rate {args.rate}: expected >= 0', file=sys.stderr)
-        return 2
-    topics = [t for t in args.topics.split(',') if t] if args.topics else None
+    remap = dict(args.remap)
     try:
-        return replay(args.bag, args.rate, topics, remap, not args.no_clock, ros_args=argv)
+        return replay(args.bag, args.rate, args.topics, remap, not args.no_clock,
+                      ros_args=argv)
     except (ApcsError, BagError) as exc:
         print(f'apcs-replay: error: {exc}', file=sys.stderr)
         return 2

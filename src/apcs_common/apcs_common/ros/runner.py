@@ -31,7 +31,7 @@ from ..environment import ensure_dds_environment
 from ..errors import ApcsError, ConfigurationError
 from ..nodehelp import NodeHelp
 from ..nodehelp import text as help_text
-from ..rosargs import normalised, wants_help
+from ..rosargs import normalised, split, wants_help
 
 EXIT_CONFIGURATION = 2
 LINGER_S = 0.5
@@ -102,6 +102,12 @@ def run_node(factory: Callable, args: list[str] | None = None,
             print(f'{prog}: error: {exc}', file=sys.stderr)
             return EXIT_CONFIGURATION
         return 0
+    program = split(argv)[0]
+    if node_help is not None and program:          # a node's arguments are all rcl's
+        prog = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else node_help.name
+        print(f'{prog}: error: unexpected argument(s) {" ".join(program)!r}: a node takes only '
+              'ROS arguments, after --ros-args (see --help)', file=sys.stderr)
+        return EXIT_CONFIGURATION
     return run_nodes([('', factory)], argv)
 
 

@@ -13,30 +13,42 @@ import argparse
 import json
 import sys
 
-import numpy as np
-
-from ..analysis import natural_frequencies, plot_bode, pole_zero
-from ..errors import ApcsError
-from ..plant import Plant
+from apcs_common.cliargs import PLOT_EXTENSIONS, entry_point, existing_file, output_file, \
+    positive_float
 
 
-def _pairs(values: np.ndarray) -> list[list[float]]:
+def _pairs(values) -> list[list[float]]:
     return [[float(v.real), float(v.imag)] for v in values]
 
 
+@entry_point('apcs-linear')
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='apcs-linear', description=__doc__.split('\n')[0])
-    parser.add_argument('plant', help='plant file (YAML)')
+    parser.add_argument('plant', type=existing_file(), help='plant file (YAML)')
     parser.add_argument('--input', help='input channel, e.g. T_ctrl.z or T_AS.apm_az')
     parser.add_argument('--output', help='output channel, e.g. theta.z or beam.x')
     parser.add_argument('--json', action='store_true', help='print JSON (default: text)')
     parser.add_argument('--minimal', action='store_true',
                         help='cancel coinciding pole-zero pairs (uncontrollable/unobservable)')
-    parser.add_argument('--bode', metavar='PNG', help='write a Bode plot to this file')
-    parser.add_argument('--omega', nargs=2, type=float, metavar=('MIN', 'MAX'),
-                        default=None, help='Bode frequency range [rad/s]')
+    parser.add_argument('--bode', metavar='PNG', type=output_file(*PLOT_EXTENSIONS),
+                        help='write a Bode plot to this file (.png, .pdf, .svg, ...)')
+    parser.add_argument('--omega', nargs=2, type=positive_float, metavar=('MIN', 'MAX'),
+                        default=None, help='Bode frequency range [rad/s], 0 < MIN < MAX')
     parser.add_argument('--list', action='store_true', help='list channel names and exit')
     args = parser.parse_args(argv)
+    if args.omega is not None:
+        if args.bode is None:
+            parser.error('argument --omega: is the range of --bode, which is not given')
+        if not args.omega[0] < args.omega[1]:
+            parser.error(f'argument --omega: {args.omega[0]:g} {args.omega[1]:g}: expected '
+                         'MIN < MAX')
+    if not args.list and (not args.input or not args.output):
+        parser.error('--input and --output are required (see --list)')
+    import numpy as np
+
+    from ..analysis import natural_frequencies, plot_bode, pole_zero
+    from ..errors import ApcsError
+    from ..plant import Plant
     try:
         plant = Plant.from_file(args.plant)
         system = plant.linear
@@ -44,8 +56,6 @@ def main(argv: list[str] | None = None) -> int:
             print('inputs: ' + ' '.join(system.inputs.names))
             print('outputs: ' + ' '.join(system.outputs.names))
             return 0
-        if not args.input or not args.output:
-            parser.error('--input and --output are required (see --list)')
         siso = system.siso(args.input, args.output)
         result = pole_zero(siso, minimal=args.minimal)
         frequencies = natural_frequencies(plant.assembly)
@@ -69,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         'minimal': args.minimal,
     }
     if args.bode:
-        report['bode'] = args.bode
+        report['bode'] = str(args.bode)
     if args.json:
         print(json.dumps(report, indent=2))
     else:

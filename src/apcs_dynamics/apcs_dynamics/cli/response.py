@@ -14,17 +14,18 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+from apcs_common.cliargs import entry_point, existing_file, finite_float, output_folder, \
+    positive_float
 
-from ..errors import ApcsError
-from ..plant import Plant
-from ..simulate import Response, summarise, torque_pulse_response
+MAX_STEPS = 10_000_000      # --duration / --dt: beyond, a run of hours (or memory) is refused
 
 
-def plot(linear: Response, nonlinear: Response | None, path: Path, title: str) -> None:
+def plot(linear, nonlinear, path: Path, title: str) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+
+    import numpy as np
 
     figure, axes = plt.subplots(4, 1, sharex=True, figsize=(8, 10))
     for i, axis in enumerate('xyz'):
@@ -53,18 +54,36 @@ def plot(linear: Response, nonlinear: Response | None, path: Path, title: str) -
     plt.close(figure)
 
 
+@entry_point('apcs-plant-response')
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='apcs-plant-response', description=__doc__.split('\n')[0])
-    parser.add_argument('plant', help='plant file (YAML)')
-    parser.add_argument('--out', default='out/response', help='output folder')
-    parser.add_argument('--torque', nargs=3, type=float, default=[1.0, 0.0, 0.0],
+    parser.add_argument('plant', type=existing_file(), help='plant file (YAML)')
+    parser.add_argument('--out', type=output_folder, default='out/response',
+                        help='output folder')
+    parser.add_argument('--torque', nargs=3, type=finite_float, default=[1.0, 0.0, 0.0],
                         metavar=('TX', 'TY', 'TZ'), help='body torque [N m] (default 1 0 0)')
-    parser.add_argument('--pulse', type=float, default=0.4, help='pulse length [s]')
-    parser.add_argument('--duration', type=float, default=60.0, help='simulated time [s]')
-    parser.add_argument('--dt', type=float, default=1e-3, help='integration step [s]')
+    parser.add_argument('--pulse', type=positive_float, default=0.4,
+                        help='pulse length [s], at least --dt')
+    parser.add_argument('--duration', type=positive_float, default=60.0,
+                        help=f'simulated time [s], at most {MAX_STEPS:,} steps of --dt')
+    parser.add_argument('--dt', type=positive_float, default=1e-3, help='integration step [s]')
     parser.add_argument('--linear-only', action='store_true', help='skip the nonlinear model')
     args = parser.parse_args(argv)
-    out = Path(args.out)
+    if args.pulse < args.dt:
+        parser.error(f'argument --pulse: {args.pulse:g} s is shorter than --dt {args.dt:g} s: '
+                     'the torque would never be applied')
+    if args.duration < args.dt:
+        parser.error(f'argument --duration: {args.duration:g} s is shorter than --dt '
+                     f'{args.dt:g} s')
+    if args.duration / args.dt > MAX_STEPS:
+        parser.error(f'argument --duration: {args.duration:g} s at --dt {args.dt:g} s is '
+                     f'{args.duration / args.dt:.3g} steps; expected at most {MAX_STEPS:,}')
+    import numpy as np
+
+    from ..errors import ApcsError
+    from ..plant import Plant
+    from ..simulate import summarise, torque_pulse_response
+    out = args.out
     try:
         plant = Plant.from_file(args.plant)
         start = time.perf_counter()
