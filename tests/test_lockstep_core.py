@@ -39,12 +39,21 @@ def test_messages_between_ticks_and_old_messages_are_not_waited_for():
 
 def test_periods_must_be_multiples_of_the_step_and_times_finite():
     assert period_ns(0.01, MS) == 10 * MS
-    with pytest.raises(ConfigurationError, match='not a multiple of the step'):
+    with pytest.raises(ConfigurationError, match='expected a multiple of the step'):
         period_ns(0.0105, MS)
-    with pytest.raises(ConfigurationError, match='not a finite time'):
+    with pytest.raises(ConfigurationError, match='time = nan: expected a finite time'):
         seconds_to_ns(math.nan)
-    with pytest.raises(ConfigurationError, match='not positive'):
+    with pytest.raises(ConfigurationError, match='expected a period > 0'):
         period_ns(0.0)
+
+
+def test_a_time_beyond_the_last_stamp_is_refused_not_overflowed():
+    # builtin_interfaces/Time holds int32 seconds: 2**31 - 1 s is the last stamp
+    assert seconds_to_ns(2**31 - 1) == (2**31 - 1) * 10**9
+    for seconds in (2**31, 1e300, 1e400, -1e-9, True, '1'):
+        with pytest.raises(ConfigurationError, match='expected a finite time >= 0 and <= '
+                           '2147483647 s'):
+            seconds_to_ns(seconds, 'end_time')
 
 
 def schedule():

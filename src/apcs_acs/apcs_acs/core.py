@@ -16,9 +16,10 @@ import math
 from apcs_common import wire
 from apcs_common.core import Diagnostic, Log, TickCore
 from apcs_common.lockstep import format_time
+from apcs_common.params import checked_by
 
 from .controller import AttitudeController, StepInfo
-from .params import AXES, DEFAULTS, DESCRIPTIONS, UNITS, AcsParams, field_names
+from .params import AXES, DEFAULTS, DESCRIPTIONS, RULES, UNITS, AcsParams, field_names
 
 NAME = 'acs'
 ATTITUDE, GYRO = 'sensors/attitude', 'sensors/gyro'
@@ -50,7 +51,8 @@ class AcsCore(TickCore):
         for field in field_names():
             unit = UNITS[field]
             values[field] = params.get(field, DEFAULTS[field], DESCRIPTIONS[field],
-                                       '' if unit == '1' else unit)
+                                       '' if unit == '1' else unit,
+                                       rule=checked_by(RULES[field]))
         self.params = AcsParams.from_mapping(values, source=f'parameters of {self.name}')
         self.controller = AttitudeController(self.params)
         nan3 = (math.nan,) * 3

@@ -63,6 +63,22 @@ DESCRIPTIONS = {
     'max_hold': 'after this long with missing measurements an axis coasts (zero torque)',
 }
 
+_AXES3 = '3 finite numbers (x, y, z) or one for every axis'
+RULES = {
+    'period': 'a finite period > 0, a multiple of the dynamics step',
+    'kp': f'{_AXES3}, each >= 0',
+    'kd': f'{_AXES3}, each >= 0',
+    'ki': f'{_AXES3}, each >= 0',
+    'torque_limit': f'{_AXES3}, each > 0',
+    'rolloff_frequency': f'{_AXES3}, each > 0 and below the Nyquist frequency pi/period',
+    'rolloff_damping': f'{_AXES3}, each > 0',
+    'notch_frequency': f'{_AXES3}, each 0 (no notch) or > 0 and below pi/period',
+    'notch_zeta_zero': f'{_AXES3}, each >= 0 and <= notch_zeta_pole',
+    'notch_zeta_pole': f'{_AXES3}, each > 0',
+    'max_hold': 'a number >= 0 (inf: hold for ever)',
+}
+"""What each parameter accepts, in words (--help); :class:`AcsParams` checks it."""
+
 
 @dataclass(frozen=True)
 class AcsParams:

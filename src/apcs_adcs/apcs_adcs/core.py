@@ -19,10 +19,11 @@ import math
 from apcs_common import wire
 from apcs_common.core import Diagnostic, Log, TickCore
 from apcs_common.lockstep import format_time
+from apcs_common.params import checked_by
 
 from . import mirror
 from .controller import AdcsController
-from .params import AXES, DEFAULTS, DESCRIPTIONS, NODE_NAME, UNITS, AdcsParams
+from .params import AXES, DEFAULTS, DESCRIPTIONS, NODE_NAME, RULES, UNITS, AdcsParams
 
 RF, APM, COMMAND = 'sensors/rf', 'sensors/apm', 'adcs/command'
 TORQUE = 'adcs/torque'
@@ -53,8 +54,9 @@ def torque_message(t_ns: int, torque) -> bytes:
                             else [float(v) for v in torque], frame_id=TORQUE_FRAME)
 
 
-def _declare(params, defaults, descriptions, units) -> dict:
-    return {name: params.get(name, default, descriptions[name], units[name])
+def _declare(params, defaults, descriptions, units, rules) -> dict:
+    return {name: params.get(name, default, descriptions[name], units[name],
+                             rule=checked_by(rules[name]))
             for name, default in defaults.items()}
 
 
@@ -66,7 +68,7 @@ class AdcsCore(TickCore):
 
     def __init__(self, params, name: str | None = None, namespace: str = '/'):
         super().__init__(name, namespace)
-        self.params = AdcsParams.from_mapping(_declare(params, DEFAULTS, DESCRIPTIONS, UNITS),
+        self.params = AdcsParams.from_mapping(_declare(params, DEFAULTS, DESCRIPTIONS, UNITS, RULES),
                                               where=f'{self.name} parameters')
         self.controller = AdcsController(self.params)
         self.tick_on(self.params.period, {
@@ -118,7 +120,8 @@ class MirrorPdCore(TickCore):
     def __init__(self, params, name: str | None = None, namespace: str = '/'):
         super().__init__(name, namespace)
         self.params = mirror.MirrorPdParams.from_mapping(
-            _declare(params, mirror.DEFAULTS, mirror.DESCRIPTIONS, mirror.UNITS),
+            _declare(params, mirror.DEFAULTS, mirror.DESCRIPTIONS, mirror.UNITS,
+                     mirror.RULES),
             where=f'{self.name} parameters')
         self.controller = mirror.MirrorPd(self.params)
         joint = (self.params.joint,)

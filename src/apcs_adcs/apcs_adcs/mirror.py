@@ -63,6 +63,17 @@ DESCRIPTIONS = {
 }
 
 
+RULES = {
+    'period': 'a finite period > 0, a multiple of the dynamics step',
+    'joint': 'a non-empty joint name',
+    'drive_ratio': 'a finite number other than 0',
+    'kp': 'a finite number >= 0',
+    'kd': 'a finite number >= 0',
+    'rate_filter_frequency': 'a finite number > 0 and below pi/period',
+    'torque_limit': 'a finite number > 0',
+}
+"""What each parameter accepts, in words (--help); :class:`MirrorPdParams` checks it."""
+
 def design_gains(inertia: float = DESIGN_INERTIA, stiffness: float = DESIGN_STIFFNESS,
                  frequency: float = DESIGN_FREQUENCY,
                  damping: float = DESIGN_DAMPING) -> tuple[float, float]:

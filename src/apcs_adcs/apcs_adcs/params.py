@@ -75,6 +75,22 @@ DESCRIPTIONS = {
                 'then the torque is zero (coast) until they return',
 }
 
+RULES = {
+    'period': 'a finite period > 0, a multiple of the dynamics step',
+    'drive_ratio': '4 finite numbers, an invertible 2 x 2 K_B',
+    'kp': '2 finite numbers (apm_az, apm_el), each >= 0',
+    'ki': '2 finite numbers (apm_az, apm_el), each >= 0',
+    'kd': '2 finite numbers (apm_az, apm_el), each >= 0',
+    'setpoint_weight': '2 finite numbers (apm_az, apm_el), each >= 0 and <= 1',
+    'rate_filter_frequency': '2 finite numbers (apm_az, apm_el), each > 0 and below pi/period',
+    'rolloff_frequency': '2 finite numbers (apm_az, apm_el), each 0 (off) or > 0 and below '
+                         'pi/period',
+    'rolloff_damping': '2 finite numbers (apm_az, apm_el), each > 0',
+    'torque_limit': '2 finite numbers (apm_az, apm_el), each > 0',
+    'max_hold': 'a finite number >= 0',
+}
+"""What each parameter accepts, in words (--help); :class:`AdcsParams` checks it."""
+
 VECTOR_FIELDS = ('kp', 'ki', 'kd', 'setpoint_weight', 'rate_filter_frequency', 'rolloff_frequency',
                  'rolloff_damping', 'torque_limit')
 

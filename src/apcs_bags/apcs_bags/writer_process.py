@@ -17,18 +17,25 @@ machine with two cores runs beside the container:
   SIGINT and SIGTERM (a Ctrl-C reaches the whole process group): it stops at the end of its
   input only;
 - a child that cannot open the bag, or dies, is an error of the parent (``BagError``; the
-  child's own message is on the shared standard error), at the next ``flush`` or ``close``.
+  child's own message is on the shared standard error), at the next ``flush`` or ``close``;
+- a hand-over cut by a signal (a KeyboardInterrupt while the pipe is full) keeps count of the
+  bytes the pipe took, and the next ``flush`` or ``close`` sends the rest, so the child reads
+  whole frames only. (It re-sent the whole buffer: the child then read a frame header from the
+  middle of a message and failed on its topic index, an IndexError seen at Ctrl-C.) A frame
+  is added to the buffer in one operation, never a header without its payload.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
 import struct
 import subprocess
 import sys
-from collections.abc import Mapping
+import threading
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 from .bag import BagError, BagWriter
@@ -36,6 +43,7 @@ from .bag import BagError, BagWriter
 FRAME = struct.Struct('<HqI')        # topic index, bag timestamp [ns], payload length
 COUNT = struct.Struct('<I')          # length of the topic table (JSON) that comes first
 FLUSH_BYTES = 1 << 20                # hand over at least every 1 MiB
+PIPE_CHUNK = 1 << 16                 # bytes per write to the pipe (a Linux pipe holds 64 KiB)
 
 
 class BagWriterProcess:
@@ -48,6 +56,7 @@ class BagWriterProcess:
             raise BagError(f'{self.path}: exists already; a bag is never overwritten')
         self._index = {topic: k for k, topic in enumerate(topics)}
         self._buffer = bytearray()
+        self._sent = 0                  # bytes at the front of _buffer the pipe already took
         self.counts: dict[str, int] = {}
         self._child = subprocess.Popen(
             [sys.executable, '-m', 'apcs_bags.writer_process', str(self.path), storage],
@@ -58,17 +67,16 @@ class BagWriterProcess:
         self._send(COUNT.pack(len(table)) + table)
 
     def write(self, topic: str, t_ns: int, data: bytes) -> None:
-        buffer = self._buffer
-        buffer += FRAME.pack(self._index[topic], t_ns, len(data))
-        buffer += data
-        if len(buffer) >= FLUSH_BYTES:
+        self._buffer += FRAME.pack(self._index[topic], t_ns, len(data)) + data    # one frame
+        if len(self._buffer) >= FLUSH_BYTES:
             self.flush()
 
     def flush(self) -> None:
-        """Hand what is buffered to the child (waits while the pipe is full)."""
+        """Hand what is buffered to the child (waits while the pipe is full). An exception
+        on the way (KeyboardInterrupt) leaves the buffer and the count of what was sent as
+        they are: the next call goes on where the pipe stopped."""
         if self._buffer:
-            self._send(bytes(self._buffer))
-            self._buffer.clear()
+            self._send_buffer()
 
     def close(self) -> None:
         """Flush, end the child's input and wait for it to close the bag."""
@@ -90,14 +98,53 @@ class BagWriterProcess:
         self.counts = json.loads(out.decode())
 
     def _send(self, data: bytes) -> None:
+        """Send ``data`` after what is buffered, all of it."""
+        self._buffer += data
+        self._send_buffer()
+
+    def _send_buffer(self) -> None:
+        """Write the buffer to the pipe from ``_sent`` on, counting each write's bytes, then
+        clear it (os.write: a signal either interrupts a write before it took any byte or
+        lets it return the count it took)."""
+        fd = self._child.stdin.fileno()
+        buffer = self._buffer
         try:
-            self._child.stdin.write(data)
-            self._child.stdin.flush()
+            with _signals_deferred():
+                while self._sent < len(buffer):
+                    self._sent += os.write(fd, buffer[self._sent:self._sent + PIPE_CHUNK])
         except BrokenPipeError:
             self._buffer.clear()
+            self._sent = 0
             self._child.wait(timeout=30)
             raise BagError(f'{self.path}: the bag writer process ended with status '
                            f'{self._child.returncode} (its message is in the log above)') from None
+        buffer.clear()
+        self._sent = 0
+
+
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM that arrive inside take effect at its end: their handler (a
+    KeyboardInterrupt, the engine's SIGTERM) runs once the bytes the pipe took are counted.
+    Only in the main thread (Python runs handlers there only); elsewhere, nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received: list[int] = []
+    numbers = (signal.SIGINT, signal.SIGTERM)
+    previous = {number: signal.signal(number, lambda n, _f: received.append(n))
+                for number in numbers}
+    try:
+        yield
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+        for number in dict.fromkeys(received):
+            handler = previous[number]
+            if callable(handler):
+                handler(number, None)
+            elif handler == signal.SIG_DFL:
+                os.kill(os.getpid(), number)
 
 
 def _read_exactly(stream, size: int) -> bytes | None:
@@ -127,6 +174,11 @@ def serve(path: str, storage: str, stdin=None, stdout=None) -> int:
     try:
         while (frame := _read_exactly(stdin, FRAME.size)) is not None:
             index, stamp, size = FRAME.unpack(frame)
+            if index >= len(names):          # not a frame: the stream is out of step
+                print(f'{path}: the recorder sent a frame of topic {index}, not one of the '
+                      f'{len(names)} topics; the bag keeps the {sum(writer.counts.values())} '
+                      'messages before it', file=sys.stderr)
+                break
             data = _read_exactly(stdin, size)
             if data is None:
                 break

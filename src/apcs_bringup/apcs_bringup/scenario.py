@@ -28,7 +28,8 @@ import numpy as np
 from apcs_common.core import CLOCK_TYPE as CLOCK
 from apcs_common.core import Diagnostic, TickCore
 from apcs_common.errors import ConfigurationError
-from apcs_common.lockstep import NS_PER_S
+from apcs_common.lockstep import MAX_TIME_S, NS_PER_S
+from apcs_common.params import string
 from apcs_common.yamlfile import read_mapping
 
 from apcs_common import wire
@@ -36,7 +37,6 @@ from apcs_common import wire
 TOPICS = {'disturbance/torque': (3, ('N m',)), 'adcs/command': (2, ('rad', 'deg'))}
 FRAMES = {'disturbance/torque': 'body', 'adcs/command': 'beam'}   # published in this order
 VECTOR3 = 'geometry_msgs/msg/Vector3Stamped'
-MAX_TIME_S = 2**31 - 1       # builtin_interfaces/Time holds int32 seconds
 KINDS = ('step', 'pulse', 'chirp')
 
 
@@ -172,14 +172,12 @@ class ScenarioCore(TickCore):
     def __init__(self, params, name: str | None = None, namespace: str = '/'):
         super().__init__(name, namespace)
         # every parameter declared before any is refused (the --help lists them all)
-        path = params.get('scenario_file', '', 'scenario file (YAML)', '')
+        path = params.get('scenario_file', '', 'scenario file (YAML)', '', rule=string())
         tick_topic = params.get('tick_topic', '/clock', "topic it ticks on: '/clock' or a "
-                                'truth topic (Vector3Stamped)', '')
-        if not isinstance(path, str) or not path:
-            raise ConfigurationError(f'parameter scenario_file = {path!r}; expected a path')
+                                'truth topic (Vector3Stamped)', '', rule=string(nonempty=True))
+        if not path:
+            raise ConfigurationError("scenario_file = '': expected the path of a scenario file")
         self.scenario = load_scenario(path)
-        if not isinstance(tick_topic, str) or not tick_topic:
-            raise ConfigurationError(f'parameter tick_topic = {tick_topic!r}; expected a topic')
         kind = CLOCK if tick_topic == '/clock' else VECTOR3
         self.tick_on(self.scenario.period, {tick_topic: (kind, _nothing, None)})
         self._tick_topic = tick_topic

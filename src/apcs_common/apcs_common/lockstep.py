@@ -20,6 +20,7 @@ from typing import Any, NamedTuple, Protocol
 from .errors import ApcsError, ConfigurationError, LockstepError
 
 NS_PER_S = 1_000_000_000
+MAX_TIME_S = 2**31 - 1       # builtin_interfaces/Time holds int32 seconds: the last stamp
 
 
 class Diagnostic(NamedTuple):
@@ -42,9 +43,12 @@ class Log(NamedTuple):
 
 
 def seconds_to_ns(seconds: float, name: str = 'time') -> int:
-    """Seconds to integer nanoseconds, refusing NaN, infinities and negative values."""
-    if not isinstance(seconds, (int, float)) or not math.isfinite(seconds) or seconds < 0:
-        raise ConfigurationError(f'{name} {seconds!r} s is not a finite time >= 0')
+    """Seconds to integer nanoseconds, refusing what is not a number, NaN, infinities,
+    negative values and times beyond ``MAX_TIME_S`` (the last a stamp holds)."""
+    if (isinstance(seconds, bool) or not isinstance(seconds, (int, float))
+            or not math.isfinite(seconds) or not 0 <= seconds <= MAX_TIME_S):
+        raise ConfigurationError(f'{name} = {seconds!r}: expected a finite time >= 0 and <= '
+                                 f'{MAX_TIME_S} s (the last time a stamp holds, int32 seconds)')
     return int(round(seconds * NS_PER_S))
 
 
@@ -52,9 +56,10 @@ def period_ns(seconds: float, step_ns: int | None = None, name: str = 'period') 
     """A positive period in nanoseconds; if ``step_ns`` is given it must divide the period."""
     value = seconds_to_ns(seconds, name)
     if value <= 0:
-        raise ConfigurationError(f'{name} {seconds!r} s is not positive')
+        raise ConfigurationError(f'{name} = {seconds!r}: expected a period > 0 s (at least '
+                                 '1 ns)')
     if step_ns is not None and value % step_ns:
-        raise ConfigurationError(f'{name} {seconds!r} s is not a multiple of the step '
+        raise ConfigurationError(f'{name} = {seconds!r}: expected a multiple of the step '
                                  f'{step_ns / NS_PER_S!r} s')
     return value
 
@@ -124,6 +129,7 @@ class TickGate:
 
 # -- the dynamics' side (docs/LOCKSTEP.md sections 4-8) ----------------------------------------
 EXIT_STOPPED = 3
+EXIT_REFUSED = 2         # foreign participants in the run's domain: refused before t = 0 left
 MODES = ('lockstep', 'realtime')
 ON_TIMEOUT = ('hold', 'stop')
 
@@ -237,6 +243,7 @@ class DynamicsConfig:
     startup_timeout: float = 60.0
     on_timeout: str = 'hold'
     observers: tuple[str, ...] = ()               # wait_for_nodes
+    run_nodes: tuple[str, ...] = ()               # the run's nodes (full names), for admit
     progress_topics: tuple[str, ...] = ()
     progress_window_ns: int = 500_000_000
     namespace: str = '/'
@@ -272,13 +279,18 @@ class DynamicsGate:
         observers_ready: a function of the observer names (``wait_for_nodes``) that says
             whether they all subscribe to every truth topic (the transport's graph query);
             None: no observers can be seen, they count as ready.
+        admit: a function ``(run_nodes, now) -> (clear, refusal)``, the transport's look at
+            its domain before t = 0 is left (``apcs_common.ros.foreign``): not clear, wait;
+            a refusal, stop with ``EXIT_REFUSED``. None, or no ``run_nodes``: not checked.
     """
 
     def __init__(self, plant: SteppedPlant, config: DynamicsConfig,
-                 observers_ready: Callable[[Sequence[str]], bool] | None = None):
+                 observers_ready: Callable[[Sequence[str]], bool] | None = None,
+                 admit: Callable[[Sequence[str], float], tuple[bool, str]] | None = None):
         self.plant = plant
         self.config = config
         self.observers_ready = observers_ready
+        self.admit = admit if config.run_nodes else None
         self.schedule = InputSchedule([RequiredInput(topic, period)
                                        for topic, period in config.inputs])
         self.end = config.end_ns
@@ -388,6 +400,7 @@ class DynamicsGate:
                     self._finish(now, out)
                 return
             if (schedule.missing(t) or (t == 0 and not self._observers_ready())
+                    or (t == 0 and not self._admitted(now, out))
                     or self._behind(t, self.config.progress_window_ns, now)):
                 return                      # wait: a message or the watchdog calls again
             if self._progress_waiting_since is not None:    # an observer held the run
@@ -442,6 +455,19 @@ class DynamicsGate:
             return False
         self._observers = []
         return True
+
+    def _admitted(self, now: float, out: list) -> bool:
+        """True once the domain holds only the run's nodes; a refusal stops the run."""
+        if self.admit is None:
+            return True
+        clear, refusal = self.admit(self.config.run_nodes, now)
+        if refusal:
+            self._stop(out, 'domain', refusal)
+            self.exit_code = EXIT_REFUSED
+            return False
+        if clear:
+            self.admit = None
+        return clear
 
     def _watchdog(self, now: float, out: list) -> None:
         config = self.config

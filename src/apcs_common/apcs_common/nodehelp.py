@@ -1,5 +1,5 @@
 """A node's ``--help``, without ROS: its usage and every parameter it declares (name, type,
-unit, default, description), from the declarations the node makes when it runs.
+unit, default, description, what it accepts), from the declarations the node makes when it runs.
 
 A node executable describes itself with a :class:`NodeHelp`: its summary, its default name
 and namespace, and ``declare(params, name, namespace)``: what the node itself calls at start
@@ -91,6 +91,9 @@ def text(prog: str, node: NodeHelp, argv: Sequence[str] = ()) -> str:
             out.append(f'  {item.name}  {item.type}{unit}  {default_text(item.default)}')
             out += textwrap.wrap(item.description, WIDTH, initial_indent=' ' * 6,
                                  subsequent_indent=' ' * 6)
+            if item.expected:
+                out += textwrap.wrap(f'accepts: {item.expected}', WIDTH,
+                                     initial_indent=' ' * 6, subsequent_indent=' ' * 8)
     else:
         out.append('parameters: none')
     if refused:
@@ -107,9 +110,10 @@ def markdown(prog: str, node: NodeHelp) -> str:
         out += [node.notes, '']
     if not declared:
         return '\n'.join([*out, 'No parameters.', ''])
-    out += ['| parameter | type | unit | default | description |', '|---|---|---|---|---|']
+    out += ['| parameter | type | unit | default | description | accepts |',
+            '|---|---|---|---|---|---|']
     for item in declared:
         cells = [f'`{item.name}`', item.type, item.unit, f'`{default_text(item.default)}`',
-                 item.description]
+                 item.description, item.expected]
         out.append('| ' + ' | '.join(cell.replace('|', '\\|') for cell in cells) + ' |')
     return '\n'.join([*out, ''])

@@ -2,7 +2,9 @@
 source a node's core declares its parameters through.
 
 A core (``apcs_common.core``) asks for each of its parameters by name, with its default, a
-description and a unit (``source.get(...)``). Under rclpy the source declares a ROS parameter
+description, a unit and the rule of the values it accepts (``source.get(..., rule=...)``,
+:class:`Rule`: type, finite, range, list length, choices; checked by every source, shown in
+``--help`` and docs/NODES.md). Under rclpy the source declares a ROS parameter
 (``apcs_common.ros.core_node.NodeParameters``); without ROS (the in-process engine, tests,
 campaigns) it is a :class:`Parameters` over values resolved as a ROS 2 node resolves them:
 parameter files first (in order), then the system file's ``parameters``, then ``--set``
@@ -14,7 +16,9 @@ from __future__ import annotations
 
 import array
 import difflib
+import math
 from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -27,6 +31,174 @@ ROS_KEYS = frozenset({'use_sim_time'})
 """Parameters every ROS 2 node has (rclpy declares them); no apcs core reads them."""
 
 
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _is_list(value: Any) -> bool:
+    return isinstance(value, (list, tuple, array.array))
+
+
+def _bound(value: float) -> str:
+    return str(value) if isinstance(value, int) else f'{value:g}'
+
+
+@dataclass(frozen=True)
+class Rule:
+    """What a parameter accepts, stated where it is declared (``source.get(..., rule=)``).
+
+    Build one with :func:`number`, :func:`integer`, :func:`numbers`, :func:`string`,
+    :func:`strings`, :func:`choice` or, for a parameter whose rule a validated record of the
+    core checks (``AcsParams``, ``SensorParams``, ...), :func:`checked_by` (its text only).
+
+    Attributes:
+        kind: 'number' (a float; an integer is accepted), 'integer', 'numbers' (a list of
+            numbers), 'string', 'strings' (a list of strings), '' (checked elsewhere).
+        above, minimum, below, maximum: bounds of a number (or of each number of a list):
+            > above, >= minimum, < below, <= maximum.
+        finite: refuse NaN and infinities.
+        length: the length of a list (None: any).
+        choices: the values a string (or each string of a list) may take.
+        nonempty: refuse an empty string (or empty strings in a list).
+        unique: refuse a list that names a value twice.
+        also: values accepted besides the range (e.g. -1: never), each with its meaning.
+        text: the rule's words when it is checked elsewhere (kind ''), else a note added to
+            them (``< 0: never``).
+    """
+
+    kind: str
+    above: float | None = None
+    minimum: float | None = None
+    below: float | None = None
+    maximum: float | None = None
+    finite: bool = True
+    length: int | None = None
+    choices: tuple[str, ...] = ()
+    nonempty: bool = False
+    unique: bool = False
+    also: tuple[tuple[float, str], ...] = ()
+    text: str = ''
+
+    def _range(self) -> str:
+        parts = [f'{op} {_bound(v)}' for op, v in (('>', self.above), ('>=', self.minimum),
+                                                    ('<', self.below), ('<=', self.maximum))
+                 if v is not None]
+        return ' and '.join(parts)
+
+    def _one(self) -> str:
+        """The words of one value (of a number, a string, an item of a list)."""
+        if self.kind in ('string', 'strings'):
+            if self.choices:
+                return 'one of ' + ', '.join(repr(c) for c in self.choices)
+            return 'a non-empty string' if self.nonempty else 'a string'
+        kind = 'an integer' if self.kind == 'integer' else (
+            'a finite number' if self.finite else 'a number')
+        bounds = self._range()
+        return f'{kind} {bounds}' if bounds else kind
+
+    @property
+    def expected(self) -> str:
+        """The rule in words, as --help and errors give it (``a finite number > 0``)."""
+        if not self.kind:
+            return self.text
+        if self.kind in ('numbers', 'strings'):
+            size = f'{self.length} ' if self.length is not None else ''
+            if self.kind == 'numbers':
+                words = f'a list of {size}finite numbers'
+                each = self._range()
+            else:
+                words = f'a list of {size}strings'
+                each = self._one() if self.choices else ''
+                words += ', none empty' if self.nonempty and not self.choices else ''
+            words += f', each {each}' if each else ''
+            return words + (', none twice' if self.unique else '')
+        words = self._one()
+        for value, meaning in self.also:
+            words += f', or {_bound(value)} ({meaning})'
+        return f'{words} ({self.text})' if self.text else words
+
+    def _number_ok(self, value: float) -> bool:
+        if self.finite and not math.isfinite(value):
+            return False
+        if math.isnan(value):
+            return False
+        return ((self.above is None or value > self.above)
+                and (self.minimum is None or value >= self.minimum)
+                and (self.below is None or value < self.below)
+                and (self.maximum is None or value <= self.maximum))
+
+    def _string_ok(self, value: Any) -> bool:
+        return isinstance(value, str) and (not self.nonempty or value != '') and (
+            not self.choices or value in self.choices)
+
+    def check(self, name: str, value: Any, unit: str = '') -> Any:
+        """``value`` if it follows the rule (a number as a float, a list as a list), else
+        ParameterError ``<name> = <value>: expected <the rule> [<unit>]``."""
+        if not self.kind:
+            return value
+        if self.kind == 'number':
+            if _is_number(value) and (any(value == v for v, _ in self.also)
+                                      or self._number_ok(float(value))):
+                return float(value)
+        elif self.kind == 'integer':
+            if isinstance(value, int) and not isinstance(value, bool) and self._number_ok(
+                    value):
+                return value
+        elif self.kind == 'string':
+            if self._string_ok(value):
+                return value
+        elif _is_list(value) and (self.length is None or len(value) == self.length) and (
+                not self.unique or len(set(value)) == len(value)):
+            items = list(value)
+            if self.kind == 'numbers' and all(_is_number(v) and self._number_ok(float(v))
+                                              for v in items):
+                return [float(v) for v in items]
+            if self.kind == 'strings' and all(self._string_ok(v) for v in items):
+                return items
+        unit = f' [{unit}]' if unit and self.kind not in ('string', 'strings') else ''
+        raise ParameterError(f'{name} = {value!r}: expected {self.expected}{unit}')
+
+
+def number(*, above: float | None = None, minimum: float | None = None,
+           below: float | None = None, maximum: float | None = None, finite: bool = True,
+           also: Mapping[float, str] | None = None, note: str = '') -> Rule:
+    """A number (an integer is accepted, given back as a float), finite unless ``finite`` is
+    False, within the bounds; ``also``: values accepted besides, value -> meaning; ``note``:
+    what a value means, added to the rule's words."""
+    return Rule('number', above, minimum, below, maximum, finite,
+                also=tuple((also or {}).items()), text=note)
+
+
+def integer(*, minimum: int | None = None, maximum: int | None = None) -> Rule:
+    return Rule('integer', minimum=minimum, maximum=maximum)
+
+
+def numbers(*, length: int | None = None, above: float | None = None,
+            minimum: float | None = None, below: float | None = None,
+            maximum: float | None = None) -> Rule:
+    """A list of finite numbers (integers accepted), each within the bounds."""
+    return Rule('numbers', above, minimum, below, maximum, length=length)
+
+
+def string(*, nonempty: bool = False) -> Rule:
+    return Rule('string', nonempty=nonempty)
+
+
+def choice(options: Iterable[str]) -> Rule:
+    return Rule('string', choices=tuple(options))
+
+
+def strings(*, choices: Iterable[str] = (), nonempty: bool = False,
+            unique: bool = False) -> Rule:
+    return Rule('strings', choices=tuple(choices), nonempty=nonempty, unique=unique)
+
+
+def checked_by(text: str) -> Rule:
+    """The rule of a parameter that a validated record of the core checks (its words only,
+    for --help; the record's are the checks and the errors)."""
+    return Rule('', text=text)
+
+
 class Declared(NamedTuple):
     """One parameter as a core declared it."""
 
@@ -35,12 +207,24 @@ class Declared(NamedTuple):
     description: str
     unit: str
     kind: str = ''          # its ROS type when the default does not tell (an empty list)
+    rule: Rule | None = None
 
     @property
     def type(self) -> str:
         """The parameter's type as ROS 2 names it (``double``, ``string[]``, ...): ``kind``
         if given, else the default's (:func:`type_of`)."""
         return self.kind or type_of(self.default)
+
+    @property
+    def expected(self) -> str:
+        """What the parameter accepts, in words ('' when the core states no rule)."""
+        return self.rule.expected if self.rule is not None else ''
+
+    def check(self, value: Any) -> Any:
+        """The value as the core gets it (numbers as floats), or ParameterError naming the
+        parameter, the value and the rule."""
+        value = plain(value)
+        return value if self.rule is None else self.rule.check(self.name, value, self.unit)
 
 
 def type_of(value: Any) -> str:
@@ -172,17 +356,34 @@ class Parameters:
         where: what the values are, for error messages (e.g. 'node acs').
     """
 
-    def __init__(self, values: Mapping[str, Any] | None = None, where: str = 'parameters'):
+    def __init__(self, values: Mapping[str, Any] | None = None, where: str = 'parameters',
+                 defer: bool = False):
         self.values = dict(values or {})
         self.where = where
         self.declared: dict[str, Declared] = {}
+        self.defer = defer
+        self.refused: str | None = None
 
     def get(self, name: str, default: Any, description: str = '', unit: str = '',
-            kind: str = '') -> Any:
-        """The value given for ``name``, else ``default``; ``kind``: the ROS type when the
-        default does not tell it (an empty list: ``double[]``, ``string[]``)."""
-        self.declared[name] = Declared(name, default, description, unit, kind)
-        return plain(self.values.get(name, default))
+            kind: str = '', rule: Rule | None = None) -> Any:
+        """The value given for ``name``, else ``default``, checked by ``rule``; ``kind``: the
+        ROS type when the default does not tell it (an empty list: ``double[]``,
+        ``string[]``).
+
+        Raises:
+            ParameterError: the value breaks the rule (with ``defer``: the first refusal is
+                kept in ``refused`` and the default returned, so that every declaration is
+                recorded).
+        """
+        declared = self.declared[name] = Declared(name, default, description, unit, kind,
+                                                  rule)
+        try:
+            return declared.check(self.values.get(name, default))
+        except ParameterError as exc:
+            if not self.defer:
+                raise
+            self.refused = self.refused or str(exc)
+            return plain(default)
 
     def given(self, name: str) -> bool:
         return name in self.values
@@ -193,11 +394,18 @@ class Parameters:
 
     def check_unknown(self) -> None:
         """Refuse a value whose name the node does not declare, naming the closest one."""
-        for name in self.unknown():
-            close = difflib.get_close_matches(name, list(self.declared), n=1)
-            hint = f'; did you mean {close[0]!r}?' if close else ''
-            raise ParameterError(f'{self.where}: unknown parameter {name!r}{hint} (declared: '
-                                 f'{", ".join(sorted(self.declared))})')
+        check_unknown(self.where, self.unknown(), self.declared)
+
+
+def check_unknown(where: str, unknown: Iterable[str], declared: Iterable[str]) -> None:
+    """Refuse the first of ``unknown`` (names given that the node does not declare), naming
+    the closest of ``declared``: the one rule for every transport."""
+    declared = sorted(declared)
+    for name in sorted(unknown):
+        close = difflib.get_close_matches(name, declared, n=1)
+        hint = f'; did you mean {close[0]!r}?' if close else ''
+        raise ParameterError(f'{where}: unknown parameter {name!r}{hint} (declared: '
+                             f'{", ".join(declared)})')
 
 
 def collect(build: Callable[[Parameters], Any], values: Mapping[str, Any] | None = None
@@ -217,9 +425,9 @@ def collect(build: Callable[[Parameters], Any], values: Mapping[str, Any] | None
 
 
 def _declared(build, values) -> tuple[dict[str, Declared], str | None]:
-    source = Parameters(values)
+    source = Parameters(values, defer=True)
     try:
         build(source)
     except ApcsError as exc:
-        return source.declared, str(exc)
-    return source.declared, None
+        return source.declared, source.refused or str(exc)
+    return source.declared, source.refused

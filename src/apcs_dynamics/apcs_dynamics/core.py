@@ -17,7 +17,9 @@ from collections.abc import Sequence
 from apcs_common import wire
 from apcs_common.core import Core, Diagnostic
 from apcs_common.errors import ParameterError
-from apcs_common.lockstep import (DynamicsConfig, DynamicsGate, period_ns, seconds_to_ns)
+from apcs_common.lockstep import (MAX_TIME_S, MODES, ON_TIMEOUT, DynamicsConfig, DynamicsGate,
+                                  period_ns, seconds_to_ns)
+from apcs_common.params import choice, number, numbers, string, strings
 
 from .plant import Plant
 from .simulator import INTEGRATORS, Simulator
@@ -43,35 +45,6 @@ DEFAULT_INPUTS = {'acs/torque': (0.1, 10.0), 'adcs/torque': (0.01, 1.0),
                   'disturbance/torque': (0.01, 100.0)}
 POLL_LOCKSTEP = 0.05       # [s] wall: the watchdog
 POLL_REALTIME = 0.002      # [s] wall: the pacing
-
-
-def _strings(name: str, value) -> tuple[str, ...]:
-    if value is None:
-        return ()
-    if isinstance(value, str) or not all(isinstance(v, str) for v in value):
-        raise ParameterError(f'{name} = {value!r}: expected a list of strings')
-    return tuple(v for v in value if v)
-
-
-def _numbers(name: str, value) -> tuple[float, ...]:
-    if isinstance(value, (str, bytes)) or not hasattr(value, '__iter__'):
-        raise ParameterError(f'{name} = {value!r}: expected a list of numbers')
-    value = list(value)
-    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
-        raise ParameterError(f'{name} = {value!r}: expected a list of numbers')
-    return tuple(float(v) for v in value)
-
-
-def _number(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f'{name} = {value!r}: expected a number')
-    return float(value)
-
-
-def _choice(name: str, value, choices: Sequence[str]) -> str:
-    if value not in choices:
-        raise ParameterError(f'{name} = {value!r}: expected one of {list(choices)}')
-    return value
 
 
 class LockstepPlant:
@@ -138,74 +111,67 @@ class DynamicsCore(Core):
         namespace: the node's namespace (topics in diagnostics are named in it).
         observers_ready: the transport's check that the ``wait_for_nodes`` subscribe to
             every truth topic (None: they count as ready).
+        admit: the transport's look at its domain before t = 0 is left, for ``run_nodes``
+            (``apcs_common.ros.foreign``; None: not checked).
     """
 
     NAME = NAME
 
     def __init__(self, params, name: str | None = None, namespace: str = '/',
-                 observers_ready=None):
+                 observers_ready=None, admit=None):
         super().__init__(name, namespace)
         p = params.get
-        plant_file = p('plant_file', '', 'plant file (YAML, docs/PLANT_FILE.md)', '')
-        step = period_ns(_number('step', p('step', 0.001, 'integration step', 's')),
-                         name='step')
-        integrator = _choice('integrator', p('integrator', 'zoh', "'zoh' (linear, exact) or "
-                                             "'rk4' (nonlinear)", ''), list(INTEGRATORS))
-        mode = _choice('mode', p('mode', 'lockstep', "'lockstep' or 'realtime'", ''),
-                       ('lockstep', 'realtime'))
-        factor = _number('realtime_factor', p('realtime_factor', 1.0,
-                                              'simulated seconds per wall second', ''))
-        end = _number('end_time', p('end_time', -1.0, 'stop after this simulated time '
-                                    '(< 0: never)', 's'))
-        topics = _strings('input_topics', p('input_topics', list(DEFAULT_INPUTS),
-                                            'required command inputs (lock-step waits for '
-                                            'them)', ''))
-        periods = _numbers('input_periods', p(
-            'input_periods', [], 'period of each required input (apcs-launch derives them '
-            "from the publishers; empty: each topic's default, acs/torque 0.1, the others "
-            '0.01)', 's', kind='double[]'))
-        limits = _numbers('input_limits', p(
-            'input_limits', [], "largest |value| of each input (empty: each topic's default, "
-            'acs/torque 10, adcs/torque 1, disturbance/torque 100)', 'N m', kind='double[]'))
+        positive = number(above=0)
+        plant_file = p('plant_file', '', 'plant file (YAML, docs/PLANT_FILE.md); required', '',
+                       rule=string())
+        step = period_ns(p('step', 0.001, 'integration step', 's', rule=positive), name='step')
+        integrator = p('integrator', 'zoh', "'zoh' (linear, exact) or 'rk4' (nonlinear)", '',
+                       rule=choice(INTEGRATORS))
+        mode = p('mode', 'lockstep', "'lockstep' or 'realtime'", '', rule=choice(MODES))
+        factor = p('realtime_factor', 1.0, 'simulated seconds per wall second', '',
+                   rule=positive)
+        end = p('end_time', -1.0, 'stop after this simulated time (< 0: never)', 's',
+                rule=number(maximum=MAX_TIME_S, note='< 0: never'))
+        topics = p('input_topics', list(DEFAULT_INPUTS), 'required command inputs (lock-step '
+                   'waits for them)', '', rule=strings(choices=COMMANDS, unique=True))
+        periods = p('input_periods', [], 'period of each required input (apcs-launch derives '
+                    "them from the publishers; empty: each topic's default, acs/torque 0.1, "
+                    'the others 0.01)', 's', kind='double[]', rule=numbers(above=0))
+        limits = p('input_limits', [], "largest |value| of each input (empty: each topic's "
+                   'default, acs/torque 10, adcs/torque 1, disturbance/torque 100)', 'N m',
+                   kind='double[]', rule=numbers(above=0))
         if not periods:
-            periods = tuple(DEFAULT_INPUTS.get(topic, (0.01, 0))[0] for topic in topics)
+            periods = [DEFAULT_INPUTS[topic][0] for topic in topics]
         if not limits:
-            limits = tuple(DEFAULT_INPUTS.get(topic, (0, 1.0))[1] for topic in topics)
-        timeout = _number('input_timeout', p('input_timeout', 5.0,
-                                             'wall-clock wait for a due input', 's'))
-        startup = _number('startup_timeout', p('startup_timeout', 60.0,
-                                               'wall-clock wait at t = 0', 's'))
-        on_timeout = _choice('on_timeout', p('on_timeout', 'hold', "'hold' (last value) or "
-                                             "'stop'", ''), ('hold', 'stop'))
-        observers = _strings('wait_for_nodes', p(
-            'wait_for_nodes', [], 'nodes (e.g. the recorder) that must subscribe to every '
-            'truth topic before t = 0 is left', '', kind='string[]'))
-        progress = _strings('progress_topics', p(
-            'progress_topics', [], 'topics (rosgraph_msgs/Clock) on which observers report '
-            'the time they have processed; the run waits for them (docs/LOCKSTEP.md '
-            'section 6)', '', kind='string[]'))
-        window = seconds_to_ns(_number('progress_window', p(
-            'progress_window', 0.5, 'largest lead over the progress topics', 's')),
-            'progress_window')
-        truth_periods = {name: period_ns(_number(f'truth.{name}_period', p(
-            f'truth.{name}_period', 0.01, f'period of truth/{name}', 's')), step,
-            f'truth.{name}_period') for name in TRUTH}
-        clock_period = period_ns(_number('clock_period', p(
-            'clock_period', 0.01, 'period of /clock', 's')), step, 'clock_period')
+            limits = [DEFAULT_INPUTS[topic][1] for topic in topics]
+        timeout = p('input_timeout', 5.0, 'wall-clock wait for a due input', 's',
+                    rule=positive)
+        startup = p('startup_timeout', 60.0, 'wall-clock wait at t = 0', 's', rule=positive)
+        on_timeout = p('on_timeout', 'hold', "'hold' (last value) or 'stop'", '',
+                       rule=choice(ON_TIMEOUT))
+        observers = tuple(p('wait_for_nodes', [], 'nodes (e.g. the recorder) that must '
+                            'subscribe to every truth topic before t = 0 is left', '',
+                            kind='string[]', rule=strings(nonempty=True, unique=True)))
+        progress = tuple(p('progress_topics', [], 'topics (rosgraph_msgs/Clock) on which '
+                           'observers report the time they have processed; the run waits for '
+                           'them (docs/LOCKSTEP.md section 6)', '', kind='string[]',
+                           rule=strings(nonempty=True, unique=True)))
+        run_nodes = tuple(p('run_nodes', [], "every node of the run, by its full name "
+                            "(apcs-launch sets it); before t = 0 is left the run stops with "
+                            "status 2 if any other node or DDS participant is in its domain "
+                            "(empty: not checked)", '', kind='string[]',
+                            rule=strings(nonempty=True, unique=True)))
+        window = seconds_to_ns(p('progress_window', 0.5, 'largest lead over the progress '
+                                 'topics', 's', rule=number(minimum=0)), 'progress_window')
+        truth_periods = {name: period_ns(p(f'truth.{name}_period', 0.01,
+                                           f'period of truth/{name}', 's', rule=positive),
+                                         step, f'truth.{name}_period') for name in TRUTH}
+        clock_period = period_ns(p('clock_period', 0.01, 'period of /clock', 's',
+                                   rule=positive), step, 'clock_period')
 
         if not (len(topics) == len(periods) == len(limits)):
             raise ParameterError(f'input_topics {list(topics)}, input_periods {list(periods)} '
                                  f'and input_limits {list(limits)}: expected one entry each')
-        unknown = sorted(set(topics) - set(COMMANDS))
-        if unknown:
-            raise ParameterError(f'input_topics {unknown} unknown; expected some of '
-                                 f'{list(COMMANDS)}')
-        if len(set(topics)) != len(topics):
-            raise ParameterError(f'input_topics {list(topics)}: a topic is named twice')
-        for topic, limit in zip(topics, limits):
-            if not limit > 0:
-                raise ParameterError(f'input_limits: {limit!r} for {topic}: expected a limit '
-                                     '> 0')
         if not plant_file:
             raise ParameterError('parameter plant_file is empty; expected a plant file path')
         plant = Plant.from_file(plant_file)
@@ -217,17 +183,18 @@ class DynamicsCore(Core):
             truth_periods.pop('apm')
         periods_by_name = {**truth_periods, 'clock': clock_period}
         config = DynamicsConfig(
-            inputs=tuple((topic, period_ns(period, step, f'input period of {topic}'))
+            inputs=tuple((topic, period_ns(period, step, f'input_periods ({topic})'))
                          for topic, period in zip(topics, periods)),
             output_periods={name: periods_by_name[name] for name in PUBLISH_ORDER
                             if name in periods_by_name},
             end_ns=period_ns(end, step, 'end_time') if end >= 0 else math.inf,
             mode=mode, realtime_factor=factor, input_timeout=timeout,
             startup_timeout=startup, on_timeout=on_timeout, observers=observers,
-            progress_topics=progress, progress_window_ns=window, namespace=namespace)
+            progress_topics=progress, progress_window_ns=window, namespace=namespace,
+            run_nodes=run_nodes)
         self.sim = sim
         self.plant = LockstepPlant(sim, dict(zip(topics, limits)))
-        self.gate = DynamicsGate(self.plant, config, observers_ready)
+        self.gate = DynamicsGate(self.plant, config, observers_ready, admit)
         self.mode = mode
         self.poll_period = POLL_LOCKSTEP if mode == 'lockstep' else POLL_REALTIME
         listened = topics if mode == 'lockstep' else tuple(COMMANDS)

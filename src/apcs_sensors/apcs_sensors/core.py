@@ -17,6 +17,7 @@ import math
 from apcs_common import wire
 from apcs_common.core import Core, Diagnostic, Log
 from apcs_common.lockstep import format_time
+from apcs_common.params import checked_by
 
 from .codecs import CODECS, Codec
 from .errors import ParameterError
@@ -43,9 +44,12 @@ class SensorsCore(Core):
     def __init__(self, params, name: str | None = None, namespace: str = '/'):
         super().__init__(name, namespace)
         names = params.get('sensors', list(DEFAULT_SENSORS),
-                           f'sensors hosted by this node, some of {list(KINDS)}', '')
-        names = [names] if isinstance(names, str) else list(names)
-        if not names or len(set(names)) != len(names):
+                           f'sensors hosted by this node, some of {list(KINDS)}', '',
+                           rule=checked_by('a list of distinct sensor names, at least one, '
+                                           f'each one of {", ".join(map(repr, KINDS))}'))
+        names = [names] if isinstance(names, str) else names
+        if (not isinstance(names, list) or not names or len(set(map(repr, names))) != len(names)
+                or not all(isinstance(n, str) for n in names)):
             raise ParameterError(f'sensors = {names!r}: expected distinct names, at least one, '
                                  f'of {list(KINDS)}')
         self.channels: list[Channel] = []
@@ -75,10 +79,11 @@ class SensorsCore(Core):
             default = defaults[spec.name]
             values[spec.name] = params.get(
                 f'{kind.name}.{spec.name}', default,
-                f'{kind.title} ({axes}): {spec.description}; {spec.constraint}',
+                f'{kind.title} ({axes}): {spec.description}',
                 '' if unit == '1' else unit,
                 # the one empty list, dropout, is a list of times
-                kind='double[]' if isinstance(default, list) and not default else '')
+                kind='double[]' if isinstance(default, list) and not default else '',
+                rule=checked_by(spec.constraint))
         return values
 
     def start(self, now: float) -> list:

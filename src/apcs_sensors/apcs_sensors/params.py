@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from apcs_common.lockstep import seconds_to_ns
+from apcs_common.lockstep import MAX_TIME_S, seconds_to_ns
 
 from .errors import ParameterError
 
@@ -103,6 +103,9 @@ def _time(name: str, field: str, value: Any, *, positive: bool = False,
     if not _is_number(value) or not math.isfinite(value) or value < 0 or (
             positive and value <= 0):
         raise ParameterError(f'{_where(name, field)} = {value!r}: expected {expected}')
+    if value > MAX_TIME_S:
+        raise ParameterError(f'{_where(name, field)} = {value!r}: expected a time <= '
+                             f'{MAX_TIME_S} s (the last time a stamp holds, int32 seconds)')
     return float(value)
 
 
@@ -154,7 +157,7 @@ class SensorParams:
         n = self.size
         fix = self._fix
         fix('period', _time(name, 'period', self.period, positive=True))
-        if seconds_to_ns(self.period) < 1:
+        if seconds_to_ns(self.period, f'{name}.period') < 1:
             raise ParameterError(f'{name}.period = {self.period!r}: expected at least 1 ns')
         fix('latency', _time(name, 'latency', self.latency))
         fix('noise', _vector(name, 'noise', self.noise, n, 'finite >= 0',
@@ -191,6 +194,9 @@ class SensorParams:
         start, end = (float(v) for v in value)
         if not (math.isfinite(start) and start >= 0 and end > start):  # end > start: not NaN
             raise ParameterError(f'{where} = {[start, end]!r}: expected {expected}')
+        if start > MAX_TIME_S or (math.isfinite(end) and end > MAX_TIME_S):
+            raise ParameterError(f'{where} = {[start, end]!r}: expected times <= {MAX_TIME_S} s '
+                                 '(the last time a stamp holds, int32 seconds), or end inf')
         return (start, end)
 
     # Integer nanoseconds (docs/LOCKSTEP.md section 1: stamps are compared as integers).

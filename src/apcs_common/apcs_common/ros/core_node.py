@@ -1,7 +1,9 @@
 """The thin rclpy adapter of a node core (``apcs_common.core``): one class for every apcs node.
 
-``CoreNode`` declares the core's parameters as ROS parameters (read-only, any type: the core
-validates, so an integer where a double is expected is accepted), subscribes raw to the core's
+``CoreNode`` declares the core's parameters as ROS parameters (read-only, any type: each
+declaration's rule checks the value, ``apcs_common.params.Rule``, so an integer where a double
+is expected is accepted), refuses a parameter given to the node (``-p``, a params file) that
+its core does not declare, naming the closest declared name, subscribes raw to the core's
 inputs with the lock-step QoS, publishes what the core returns (CDR bytes as they are; a
 ``Diagnostic`` as a DiagnosticArray on ``/diagnostics``, also logged at its level; a ``Log``
 in the log; the latest statuses again at each whole second of simulated time,
@@ -26,7 +28,7 @@ from ..core import Core, Diagnostic, StatusBoard, diagnostic_bytes
 from ..errors import ApcsError
 from ..lockstep import Log
 from ..nodehelp import NodeHelp
-from ..params import Declared, plain
+from ..params import Declared, Rule, check_unknown
 from .local_bus import BusNode
 from .log import log_at
 from .qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
@@ -47,17 +49,29 @@ class NodeParameters:
         self._node = node
 
     def get(self, name: str, default: Any, description: str = '', unit: str = '',
-            kind: str = '') -> Any:
+            kind: str = '', rule: Rule | None = None) -> Any:
         text = f'{description} [{unit}]' if unit else description
-        kind = Declared(name, default, description, unit, kind).type
+        declared = Declared(name, default, description, unit, kind, rule)
+        kind = declared.type
         constraints = [f'type: {kind}' + (' (an integer is accepted)' if 'double' in kind
                                           else '')]
         if unit:
             constraints.append(f'unit: {unit}')
+        if declared.expected:
+            constraints.append(f'accepts: {declared.expected}')
         descriptor = ParameterDescriptor(description=text, read_only=True, dynamic_typing=True,
                                          additional_constraints='; '.join(constraints))
         default = list(default) if isinstance(default, tuple) else default
-        return plain(self._node.declare_parameter(name, default, descriptor).value)
+        return declared.check(self._node.declare_parameter(name, default, descriptor).value)
+
+    def check_unknown(self) -> None:
+        """Refuse a parameter the node was given (``-p``, a params file) that neither its
+        core nor rclpy declared (``use_sim_time``...), naming the closest declared name."""
+        node = self._node
+        given = node._parameter_overrides       # rclpy: the values given to this node
+        declared = [name for name in node._parameters]
+        check_unknown(node.get_name(), [name for name in given
+                                        if not node.has_parameter(name)], declared)
 
 
 class CoreNode(BusNode):
@@ -74,8 +88,10 @@ class CoreNode(BusNode):
         if self.NAMESPACE is not None:
             kwargs = {'namespace': self.NAMESPACE, **kwargs}
         super().__init__(self.CORE.NAME, **kwargs)
+        params = NodeParameters(self)
         try:
-            self.core = self.make_core(NodeParameters(self))
+            self.core = self.make_core(params)
+            params.check_unknown()
         except ApcsError as exc:
             raise NodeConfigurationError(self, exc) from None
         self._board = StatusBoard(self.get_name(), self.core.outputs)

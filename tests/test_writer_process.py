@@ -1,0 +1,68 @@
+"""The bag writer process under Ctrl-C: a KeyboardInterrupt while the recorder hands messages
+over (the pipe full, the child busy writing) leaves a bag of whole messages, closed, with every
+message whose ``write`` returned (apcs_bags.writer_process)."""
+
+import json
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from apcs_bags.bag import read_raw
+
+# A parent that hands 4 KiB messages to the writer process as fast as it can (a flush every
+# 16 messages, so that most Ctrl-Cs land in a hand-over), and at Ctrl-C closes the bag and
+# prints how many writes returned. The child writes MCAP more slowly than the parent produces,
+# so the pipe is full most of the time.
+PARENT = r'''
+import json, sys
+from apcs_bags.writer_process import BagWriterProcess
+from apcs_common import wire
+writer = BagWriterProcess(sys.argv[1], 'mcap', {'/clock': 'rosgraph_msgs/msg/Clock',
+                                                '/apcs/truth/modes': 'std_msgs/msg/String'})
+text = b'\x00\x01\x00\x00' + (4097).to_bytes(4, 'little') + b'a' * 4096 + b'\x00'
+written = 0
+try:
+    print('writing', flush=True)
+    while True:
+        writer.write('/apcs/truth/modes', written, text)
+        writer.write('/clock', written, wire.clock(written))
+        written += 1
+        if written % 16 == 0:
+            writer.flush()
+except KeyboardInterrupt:
+    writer.close()
+    print(json.dumps({'written': written, 'counts': writer.counts}), flush=True)
+'''
+
+
+def test_ctrl_c_during_hand_overs_leaves_a_closed_bag_of_whole_messages(tmp_path):
+    random.seed(15)
+    for attempt in range(3):
+        bag = tmp_path / f'bag{attempt}'
+        parent = subprocess.Popen([sys.executable, '-c', PARENT, str(bag)],
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                  cwd=Path(__file__).parent)
+        try:
+            assert parent.stdout.readline().strip() == 'writing', parent.stderr.read()
+            time.sleep(0.1 + 0.4 * random.random())
+            parent.send_signal(signal.SIGINT)
+            out, err = parent.communicate(timeout=60)
+        finally:
+            if parent.poll() is None:
+                parent.kill()
+                parent.communicate()
+        assert parent.returncode == 0 and 'Traceback' not in err, err[-3000:]
+        result = json.loads(out.strip().splitlines()[-1])
+        written = result['written']
+        # the write the signal cut may or may not be in the bag; none before it is missing
+        assert result['counts']['/clock'] in (written, written + 1), (result, err[-2000:])
+        stamps = [wire_stamp(data) for data in read_raw(bag)['/clock']]
+        assert stamps == list(range(len(stamps))) and len(stamps) == result['counts']['/clock']
+
+
+def wire_stamp(data: bytes) -> int:
+    from apcs_common import wire
+    return wire.time_ns(wire.decoder('rosgraph_msgs/msg/Clock')(data).clock)
