@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 from apcs_common.core import CLOCK_TYPE as CLOCK
 from apcs_common.core import Diagnostic, TickCore
-from apcs_common.errors import ConfigurationError
+from apcs_common.errors import ConfigurationError, ParameterError
+from apcs_common.numbers import describe_not_number, not_a_number, number
 from apcs_common.lockstep import MAX_TIME_S, NS_PER_S
 from apcs_common.params import string
 from apcs_common.yamlfile import read_mapping
@@ -106,11 +107,17 @@ def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:
     unknown = sorted(set(data) - known)
     if unknown:
         raise fail('(top level)', f'unexpected key(s) {unknown}; expected {sorted(known)}')
-    if data.get('apcs_scenario') != 1:
+    if isinstance(data.get('apcs_scenario'), bool) or data.get('apcs_scenario') != 1:
         raise fail('apcs_scenario', f'got {data.get("apcs_scenario")!r}, expected 1')
     period = _number(data.get('period', 0.01), fail, 'period', positive=True)
+    if 'events' not in data:
+        raise fail('events', 'missing required key; expected a list of events (events: [] '
+                   'for none)')
+    if not isinstance(data['events'], list):
+        raise fail('events', f'got {data["events"]!r}, expected a list of events (events: [] '
+                   'for none)')
     events = []
-    for i, raw in enumerate(data.get('events') or []):
+    for i, raw in enumerate(data['events']):
         where = f'events[{i}]'
         if not isinstance(raw, dict):
             raise fail(where, f'expected a mapping, got {raw!r}')
@@ -129,6 +136,10 @@ def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:
         if unit not in units:
             raise fail(f'{where}.unit', f'got {unit!r}, expected one of {list(units)}')
         key = 'amplitude' if kind == 'chirp' else 'value'
+        bad = not_a_number(raw.get(key))
+        if bad is not None:
+            raise fail(f'{where}.{key}', f'{describe_not_number(bad)}; expected {size} '
+                       f'numbers [{unit}]')
         try:
             value = np.array(raw.get(key), dtype=float)
         except (TypeError, ValueError):
@@ -153,13 +164,10 @@ def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:
 
 
 def _number(value, fail, where, positive=False, minimum=None) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise fail(where, f'got {value!r}, expected a finite number')
-    if positive and value <= 0:
-        raise fail(where, f'got {value!r}, expected > 0')
-    if minimum is not None and value < minimum:
-        raise fail(where, f'got {value!r}, expected >= {minimum:g}')
-    return float(value)
+    try:
+        return number(value, '', positive=positive, minimum=minimum)
+    except ParameterError as exc:
+        raise fail(where, str(exc)) from None
 
 
 class ScenarioCore(TickCore):

@@ -16,10 +16,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from .errors import ParameterError
 from .modal import coupling_coefficients, skew
-from .params import PlantParams, SubreflectorParams
+from .params import MAX_FREQUENCY, PlantParams, SubreflectorParams
 
 AXES = ('x', 'y', 'z')
 
@@ -246,7 +247,14 @@ def assemble(params: PlantParams) -> Assembly:
         E[row, keep_v.index(index)] = 1.0
     velocity_names = tuple(full_names[i] for i in keep_v)
     coordinate_names = tuple(_coordinate_name(full_names[i]) for i in keep_q)
+    _check_finite(params, M=(M_r, velocity_names), D=(D_r, velocity_names),
+                  K=(K_r, coordinate_names), B=(B_r, velocity_names),
+                  beam=(beam[:, keep_q], ('beam.x', 'beam.y')))
     _check_mass_matrix(M_r, velocity_names, params)
+    _check_finite(params, **{
+        'M^-1 K (the linear model)': (np.linalg.solve(M_r, E.T @ K_r), velocity_names),
+        'M^-1 D (the linear model)': (np.linalg.solve(M_r, D_r), velocity_names)})
+    _check_rates(params, M_r, E.T @ K_r @ E, D_r, velocity_names)
     offset = 6 - len(rot)
     modal_q = {name: slice(s.start - offset, s.stop - offset) for name, s in modal_full.items()}
     drive_q = slice(size - n_axes - offset, size - offset)
@@ -260,6 +268,42 @@ def assemble(params: PlantParams) -> Assembly:
 
 def _coordinate_name(velocity_name: str) -> str:
     return velocity_name.replace('omega.', 'theta.', 1)
+
+
+_MATRICES = {'M': 'mass matrix M', 'D': 'damping matrix D', 'K': 'stiffness matrix K',
+             'B': 'input matrix B', 'beam': 'beam output matrix'}
+
+
+def _check_finite(params: PlantParams, **matrices: tuple[np.ndarray, tuple[str, ...]]) -> None:
+    """Refuse an assembled matrix with a NaN or infinite entry (finite inputs whose products
+    overflow: a frequency or a stiffness far too large), naming the matrix and the row's
+    coordinate, before any solver sees it (a LinAlgError tells nothing)."""
+    for key, (matrix, names) in matrices.items():
+        bad = ~np.isfinite(matrix)
+        if bad.any():
+            row, column = (int(i[0]) for i in np.nonzero(bad))
+            name = names[row] if row < len(names) else str(row)
+            raise ParameterError(
+                f'{params.path}: the {_MATRICES.get(key, key)} is not finite '
+                f'({matrix[row, column]} in the row of {name}): a frequency, stiffness, mass '
+                'or coupling of that part is far too large; expected values that give finite '
+                'matrices')
+
+
+def _check_rates(params: PlantParams, M: np.ndarray, K_v: np.ndarray, D: np.ndarray,
+                 names: tuple[str, ...]) -> None:
+    """Refuse a model whose fastest natural frequency (K x = w^2 M x) or damping rate
+    (D x = s M x) is MAX_FREQUENCY or more: the solvers (poles, zeros, the ZOH) lose every
+    digit of the slow modes against it (a bearing stiffness of 1e100 gave a gain of NaN)."""
+    for what, matrix, root in (('natural frequency', K_v, True), ('damping rate', D, False)):
+        values, vectors = scipy.linalg.eigh((matrix + matrix.T) / 2, M)
+        fastest = float(np.sqrt(max(values[-1], 0.0)) if root else values[-1])
+        if fastest >= MAX_FREQUENCY:
+            name = names[int(np.argmax(np.abs(vectors[:, -1])))]
+            raise ParameterError(
+                f'{params.path}: the assembled model has a {what} of {fastest:.3g} rad/s '
+                f'(mostly {name}); expected < {MAX_FREQUENCY:g} rad/s (check that part\'s '
+                'stiffness, damping, frequencies and mass)')
 
 
 def _check_mass_matrix(M: np.ndarray, names: tuple[str, ...], params: PlantParams) -> None:

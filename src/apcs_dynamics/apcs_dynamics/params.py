@@ -21,6 +21,8 @@ from .quantities import Section
 SCHEMA_VERSION = 1
 BODY_DOFS = ('rx', 'ry', 'rz', 'tx', 'ty', 'tz')
 APPENDAGE_KINDS = ('reflector', 'paddle', 'generic')
+MAX_FREQUENCY = 1e6   # rad/s (160 kHz): far above any structural mode of a pointing model; the
+# solvers lose every digit of the low modes against one of 1e10 rad/s or more
 DEFAULT_BODY_SENSITIVITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 
@@ -121,7 +123,7 @@ def parse_plant(data: dict, path: str | Path = '<memory>') -> PlantParams:
     """Validate an already-parsed plant mapping (``plant.load_plant`` reads a file)."""
     top = Section(data, path)
     version = top.raw('apcs_plant')
-    if version != SCHEMA_VERSION:
+    if isinstance(version, bool) or version != SCHEMA_VERSION:
         raise top.error(f'schema version {version!r} is not supported; expected '
                         f'{SCHEMA_VERSION}', 'apcs_plant')
     name = top.text('name')
@@ -168,7 +170,7 @@ def _parse_body(section: Section) -> BodyParams:
 
 def _parse_modes(section: Section) -> tuple[np.ndarray, np.ndarray, int]:
     omega = section.quantity('frequencies', 'rad/s', None, minimum=0.0,
-                             exclusive_minimum=True)
+                             exclusive_minimum=True, below=MAX_FREQUENCY)
     if np.ndim(omega) != 1 or np.size(omega) == 0:
         raise section.error(f'expected a non-empty list of frequencies, got shape '
                             f'{np.shape(omega)}', 'frequencies')

@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from apcs_common.numbers import describe_not_number, not_a_number
+
 from .errors import ParameterError
 
 _UNIT_SPACES = re.compile(r'\s+')
@@ -78,15 +80,15 @@ class Section:
         return self._data[key]
 
     def section(self, key: str, required: bool = True) -> Section | None:
-        data = self.raw(key, required=required)
-        if data is None and not required:
+        """The mapping under ``key``; None if it is optional and absent (a key given
+        without a value, ``beam:``, is an error: a file cut short after it reads so)."""
+        if not required and not self.has(key):
+            self._used.add(key)
             return None
-        return Section(data, self.path, self.key_path(key))
+        return Section(self.raw(key), self.path, self.key_path(key))
 
     def sections(self, key: str, required: bool = False) -> list[Section]:
         data = self.raw(key, default=[], required=required)
-        if data is None:
-            data = []
         if not isinstance(data, Sequence) or isinstance(data, (str, bytes)):
             raise self.error(f'expected a list, got {_describe(data)}', key)
         return [Section(item, self.path, f'{self.key_path(key)}[{i}]')
@@ -143,6 +145,10 @@ class Section:
                              'or the reasoning behind it')
         raw_value = item.raw('value')
         item.finish()
+        bad = not_a_number(raw_value)
+        if bad is not None:
+            raise item.error(f'value {describe_not_number(bad)}; expected '
+                             f'{"a number" if shape == () else "numbers"} [{expected_unit}]')
         try:
             array = np.array(raw_value, dtype=float)
         except (TypeError, ValueError):
