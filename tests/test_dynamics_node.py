@@ -22,7 +22,7 @@ CONTROLLER = textwrap.dedent('''
     from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy, HistoryPolicy
     from geometry_msgs.msg import Vector3Stamped
 
-    period, torque, nan_at, huge_at, die_after = (float(a) for a in sys.argv[1:6])
+    period, torque, nan_at, huge_at, die_after, mute_after = (float(a) for a in sys.argv[1:7])
     qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL,
                      history=HistoryPolicy.KEEP_LAST, depth=1000)
@@ -38,6 +38,8 @@ CONTROLLER = textwrap.dedent('''
             return                      # between ticks, or already answered
         if t > die_after * 1e9:
             raise SystemExit(0)
+        if t > mute_after * 1e9:
+            return                      # alive, subscribed, but silent
         out = Vector3Stamped()
         out.header.stamp = msg.header.stamp
         out.header.frame_id = 'body'
@@ -57,11 +59,12 @@ CONTROLLER = textwrap.dedent('''
 
 
 def controller_node(tmp_path, period=0.1, torque=0.01, nan_at=-1.0, huge_at=-1.0,
-                    die_after=1e9):
+                    die_after=1e9, mute_after=1e9):
     script = tmp_path / 'controller.py'
     script.write_text(CONTROLLER)
     return {'name': 'acs', 'executable': sys.executable, 'parameters': {},
-            'args': [str(script), *(str(v) for v in (period, torque, nan_at, huge_at, die_after))]}
+            'args': [str(script), *(str(v) for v in (period, torque, nan_at, huge_at, die_after,
+                                                     mute_after))]}
 
 
 def acs_system(tmp_path, controller=True, on_node_exit='stop', **dynamics):
@@ -120,6 +123,20 @@ def test_a_controller_that_dies_is_reported_within_its_timeout_and_the_run_holds
     errors = [status.message for _, msg in bag['/diagnostics'] for status in msg.status
               if status.level == 2]
     assert any('/apcs/acs/torque' in text for text in errors)
+
+
+def test_a_controller_lost_for_good_with_hold_ends_the_run_with_a_non_zero_status_naming_it(
+        tmp_path):
+    controller = controller_node(tmp_path, mute_after=0.95)       # alive but silent
+    system = acs_system(tmp_path, controller=controller, on_timeout='hold', input_timeout=1.0)
+    run = launch(system, '--duration', '2', record=tmp_path / 'bag', timeout=90)
+    assert 'no message on /apcs/acs/torque stamped 1.000000 s within 1 s (wall); hold' \
+        in run.output
+    assert ('end_time 2.000000 s reached, but the run is incomplete: /apcs/acs/torque lost at '
+            '1.000000 s and never came back') in run.output
+    assert 'dynamics exited with status 4' in run.output and run.returncode == 1, run.output
+    bag = read_bag(run.bag)                    # the run itself went on with the held value
+    np.testing.assert_array_equal(rates_of(bag), expected_rates(0.01, 2.0))
 
 
 @pytest.mark.parametrize('fault, text', [('nan_at', 'is not finite'),

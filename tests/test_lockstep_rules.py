@@ -13,7 +13,7 @@ import pytest
 from apcs_common import wire
 from apcs_common.core import Diagnostic, TickCore
 from apcs_common.errors import ConfigurationError
-from apcs_common.lockstep import EXIT_STOPPED, DynamicsConfig, DynamicsGate
+from apcs_common.lockstep import EXIT_INCOMPLETE, EXIT_STOPPED, DynamicsConfig, DynamicsGate
 from apcs_common.params import Parameters
 
 REPO = Path(__file__).resolve().parents[1]
@@ -256,6 +256,37 @@ def test_5_an_input_that_does_not_come_times_out_and_hold_goes_on_with_its_last_
     assert plant.t_ns == 110 * MS
 
 
+def test_5_an_input_lost_that_never_comes_back_ends_the_run_incomplete_naming_it():
+    g, plant = gate(inputs=(('adcs', 10 * MS),), end=50 * MS, input_timeout=1.0,
+                    on_timeout='hold')
+    g.start(0.0)
+    g.command('adcs', 0, 'u0', 0.0)
+    g.command('adcs', 10 * MS, 'u1', 0.0)               # then nothing: waits at 20 ms
+    g.poll(1.0)
+    out = g.poll(2.5)                                   # lost; held up to the end
+    assert plant.t_ns == 50 * MS and g.exit_code == EXIT_INCOMPLETE
+    assert g.status == statuses(out, 'ERROR')[-1].message
+    assert g.status == ('end_time 0.050000 s reached, but the run is incomplete: /apcs/adcs '
+                        'lost at 0.020000 s and never came back (its last valid value held) '
+                        f'(final state sha256 cafe; status {EXIT_INCOMPLETE})')
+    assert statuses(out, 'ERROR')[-1].name == 'finished'
+
+
+def test_5_an_input_lost_that_comes_back_before_the_end_ends_the_run_with_status_0():
+    g, plant = gate(end=120 * MS, input_timeout=5.0, on_timeout='hold')  # acs 100, adcs 10 ms
+    g.start(0.0)
+    g.command('acs', 0, 'a0', 0.0)
+    g.command('adcs', 0, 'u0', 0.0)
+    g.poll(1.0)
+    g.poll(6.01)                                        # adcs lost at 10 ms, held to 100 ms
+    assert g.schedule.inputs['adcs'].lost and plant.t_ns == 100 * MS
+    g.command('adcs', 100 * MS, 'u1', 7.0)              # back
+    g.command('acs', 100 * MS, 'a1', 7.0)
+    out = g.command('adcs', 110 * MS, 'u2', 7.0)
+    assert plant.t_ns == 120 * MS and g.exit_code == 0
+    assert statuses(out, 'OK')[-1].name == 'finished'
+
+
 def test_5_stop_ends_the_run_with_status_3_naming_the_input_and_stamp():
     g, plant = gate(inputs=(('adcs', 10 * MS),), input_timeout=1.0, on_timeout='stop')
     g.start(0.0)
@@ -308,6 +339,28 @@ def test_6_observers_that_never_subscribe_stop_the_run_after_the_startup_timeout
     assert "nodes ['recorder'] did not subscribe" in statuses(out, 'ERROR')[0].message
 
 
+def test_6_the_startup_timeout_names_the_observers_missing_and_not_those_that_subscribe():
+    g, _ = gate(inputs=(('adcs', 10 * MS),), observers=('recorder', 'logger'),
+                startup_timeout=3.0, observers_ready=lambda names: names == ['recorder'])
+    g.start(0.0)
+    g.command('adcs', 0, 'u0', 0.0)
+    out = g.poll(3.5)
+    assert g.exit_code == EXIT_STOPPED
+    assert statuses(out, 'ERROR')[0].message.startswith("nodes ['logger'] did not subscribe")
+
+
+def test_6_an_input_late_at_t0_is_named_by_the_timeout_not_the_observers_that_subscribe():
+    # the observers subscribe, the controller never answers t = 0 (started 70 s late)
+    g, _ = gate(inputs=(('adcs', 10 * MS),), observers=('recorder',), startup_timeout=3.0,
+                on_timeout='stop', observers_ready=lambda names: True)
+    g.start(0.0)
+    g.poll(0.0)
+    out = g.poll(3.5)
+    assert g.exit_code == EXIT_STOPPED
+    errors = [d.message for d in statuses(out, 'ERROR')]
+    assert errors == ['no message on /apcs/adcs stamped 0.000000 s within 3 s (wall); stop']
+
+
 def test_6_the_run_never_leads_its_progress_topics_by_more_than_the_window():
     g, plant = gate(inputs=(), output_periods={'clock': 10 * MS},
                     progress_topics=('recorder/progress',), progress_window_ns=50 * MS)
@@ -343,7 +396,14 @@ def test_6_a_progress_topic_behind_for_the_timeout_is_reported_and_dropped_with_
     out = g.poll(2.5)
     assert "['recorder/progress'] fell more than 0.05 s behind" in \
         statuses(out, 'ERROR')[0].message
-    assert plant.t_ns == 200 * MS and g.exit_code == 0   # no longer waited for
+    assert plant.t_ns == 200 * MS                        # no longer waited for
+    # but the recording may miss messages: the run ends incomplete, naming it
+    assert g.exit_code == EXIT_INCOMPLETE
+    finished = [d for d in statuses(out, 'ERROR') if d.name == 'finished']
+    assert len(finished) == 1 and g.status == finished[0].message
+    assert g.status.startswith('end_time 0.200000 s reached, but the run is incomplete: '
+                               '/apcs/recorder/progress fell behind and was dropped at '
+                               '0.060000 s')
 
 
 def test_6_with_stop_a_progress_topic_behind_for_the_timeout_stops_the_run():

@@ -162,8 +162,11 @@ def test_an_input_without_publisher_times_out_at_once_in_the_engine(tmp_path):
     spec['parameters']['on_timeout'] = 'hold'
     system = write_system(tmp_path / 'held.yaml', [spec])
     run = launch(system, '--duration', '1', '--engine', 'inprocess', timeout=30)
-    assert run.returncode == 0, run.output               # held at zero to the end, as over DDS
-    assert 'lost: holding its last valid value' in run.output
+    assert 'lost: holding its last valid value' in run.output   # held at zero, as over DDS
+    # to the end, but never came back: the run is incomplete, and says so
+    assert run.returncode == 1, run.output
+    assert ('end_time 1.000000 s reached, but the run is incomplete: /apcs/disturbance/torque '
+            'lost at 0.000000 s and never came back') in run.output
 
 
 def test_in_real_time_the_engine_paces_the_run_and_never_runs_ahead_of_the_wall_clock():

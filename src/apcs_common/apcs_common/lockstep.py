@@ -129,6 +129,7 @@ class TickGate:
 
 # -- the dynamics' side (docs/LOCKSTEP.md sections 4-8) ----------------------------------------
 EXIT_STOPPED = 3
+EXIT_INCOMPLETE = 4     # end_time reached, but an input stayed lost or a progress topic dropped
 EXIT_REFUSED = 2         # foreign participants in the run's domain: refused before t = 0 left
 MODES = ('lockstep', 'realtime')
 ON_TIMEOUT = ('hold', 'stop')
@@ -299,6 +300,8 @@ class DynamicsGate:
         self._observers = list(config.observers)
         self._progress = {topic: -1 for topic in config.progress_topics}
         self._progress_waiting_since: float | None = None
+        self._dropped: dict[str, int] = {}      # progress topic -> time it was dropped [ns]
+        self._lost_at: dict[str, int] = {}      # input -> time it was marked lost [ns]
         self.held_count = 0         # times the run waited for a progress topic, inputs all in
         self.held_s = 0.0           # and the wall time it waited [s]
         self._wall0: float | None = None           # start()
@@ -447,6 +450,13 @@ class DynamicsGate:
             return True
         return False
 
+    def _missing_observers(self) -> list[str]:
+        """The nodes of wait_for_nodes that do not subscribe yet (all of them if that cannot
+        be seen)."""
+        if self.observers_ready is None:
+            return list(self._observers)
+        return [name for name in self._observers if not self.observers_ready([name])]
+
     def _observers_ready(self) -> bool:
         """True once every node of wait_for_nodes subscribes to every truth topic."""
         if not self._observers:
@@ -473,9 +483,10 @@ class DynamicsGate:
         config = self.config
         t = self.plant.t_ns
         timeout = config.startup_timeout if t == 0 else config.input_timeout
-        if t == 0 and self._observers and now - self._wall0 > timeout:
-            self._stop(out, 'observers', f'nodes {self._observers} did not subscribe to the '
-                       f'truth topics within {timeout:g} s (wall); stopping')
+        if (t == 0 and self._observers and now - self._wall0 > timeout
+                and not self._observers_ready()):
+            self._stop(out, 'observers', f'nodes {self._missing_observers()} did not subscribe '
+                       f'to the truth topics within {timeout:g} s (wall); stopping')
             return
         waited = self._progress_waiting_since
         if waited is not None and now - waited > timeout:
@@ -489,6 +500,7 @@ class DynamicsGate:
             self._diagnose(out, 'ERROR', 'progress', text)
             for topic in lagging:
                 del self._progress[topic]
+                self._dropped[topic] = t
             self._progress_waiting_since = None
         for inp in self.schedule.overdue(t, now, timeout):
             text = (f'no message on {self._name(inp.topic)} stamped {format_time(t)} within '
@@ -498,6 +510,7 @@ class DynamicsGate:
                 return
             self._diagnose(out, 'ERROR', inp.topic, text)
             inp.lost = True
+            self._lost_at[inp.topic] = t
             self._diagnose(out, 'WARN', inp.topic, f'{self._name(inp.topic)} lost: holding its '
                            'last valid value until it publishes again')
         self._advance(now, out)
@@ -524,11 +537,30 @@ class DynamicsGate:
         speed = f', {simulated / wall:.1f} x real time' if wall > 0 else ''
         held = (f'; held {self.held_count} times ({self.held_s:.3f} s) by '
                 f'{sorted(self._progress)}' if self._progress else '')
+        faults = self._faults()
+        if faults:
+            self.status = (f'end_time {format_time(self.plant.t_ns)} reached, but the run is '
+                           f'incomplete: {"; ".join(faults)} (final state sha256 '
+                           f'{self.plant.digest()}; status {EXIT_INCOMPLETE})')
+            self._diagnose(out, 'ERROR', 'finished', self.status)
+            self.exit_code = EXIT_INCOMPLETE
+            return
         self.status = (f'end_time {format_time(self.plant.t_ns)} reached: {simulated:g} s '
                        f'simulated in {wall:.3f} s wall{speed}; final state sha256 '
                        f'{self.plant.digest()}{held}')
         self._diagnose(out, 'OK', 'finished', self.status)
         self.exit_code = 0
+
+    def _faults(self) -> list[str]:
+        """What makes a run that reached end_time incomplete: inputs still lost (held since),
+        progress topics no longer waited for (what they recorded may miss messages)."""
+        faults = [f'{self._name(inp.topic)} lost at {format_time(self._lost_at[inp.topic])} '
+                  'and never came back (its last valid value held)'
+                  for inp in self.schedule.inputs.values() if inp.lost]
+        faults += [f'{self._name(topic)} fell behind and was dropped at {format_time(t)} '
+                   '(the recording may miss messages after it)'
+                   for topic, t in self._dropped.items()]
+        return faults
 
     def _diagnose(self, out: list, level: str, name: str, message: str) -> None:
         out.append(Diagnostic(self.plant.t_ns, level, name, message))
