@@ -108,6 +108,14 @@ def test_a_controller_that_never_starts_is_reported_and_the_run_stops(tmp_path):
     assert 'dynamics exited with status 3' in run.output
 
 
+def test_with_a_recorder_a_controller_that_never_starts_is_named_not_the_recorder(tmp_path):
+    system = acs_system(tmp_path, controller=False, on_timeout='stop', startup_timeout=3.0)
+    run = launch(system, '--duration', '2', record=tmp_path / 'bag', timeout=60)
+    assert 'no message on /apcs/acs/torque stamped 0.000000 s within 3 s' in run.output
+    assert 'did not subscribe' not in run.output     # the recorder did
+    assert 'dynamics exited with status 3' in run.output and run.returncode == 1, run.output
+
+
 def test_a_controller_that_dies_is_reported_within_its_timeout_and_the_run_holds(tmp_path):
     controller = controller_node(tmp_path, die_after=0.95)
     system = acs_system(tmp_path, controller=controller, on_node_exit='continue',
