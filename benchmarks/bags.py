@@ -18,7 +18,6 @@ simulated hour in under 30 s.
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import struct
 import subprocess
@@ -37,8 +36,8 @@ HELD = re.compile(r'held (\d+) times \(([0-9.]+) s\)')
 
 def run(duration: float, record: Path | None, compose: bool = False
         ) -> tuple[float, float, int, str]:
-    command = [str(BIN / 'apcs-launch'), str(SYSTEM), '--duration', str(duration),
-               '--domain-id', str(30 + os.getpid() % 10)] + (['--compose'] if compose else [])
+    command = [str(BIN / 'apcs-launch'), str(SYSTEM), '--duration', str(duration)
+               ] + (['--compose'] if compose else [])      # its domain id: leased by it
     if record is not None:
         command += ['--record', str(record)]
     result = subprocess.run(command, capture_output=True, text=True, timeout=900)

@@ -205,7 +205,9 @@ def main() -> int:
         roles = list(ROLES) if args.role == 'all' else [args.role]
         run(roles, args.seconds, args.role == 'all')
         return 0
-    os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 10))   # a domain of its own
+    from apcs_common.lease import lease
+    held = lease()                     # a domain of its own on this host, for its life
+    os.environ['ROS_DOMAIN_ID'] = str(held.domain_id)     # its role processes inherit it
     rate = measure(args.seconds, args.compose)
     print(f'contract floor, {"composed on the bus" if args.compose else "one process per node"}:'
           f' {rate:,.0f} cycles/s = {rate * PERIOD / NS:.1f} x real time')

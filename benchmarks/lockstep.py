@@ -41,7 +41,7 @@ SPEED = re.compile(r'simulated in ([0-9.]+) s wall, ([0-9.]+) x real time')
 
 def lockstep_speed(duration: float, compose: bool) -> float:
     command = [str(Path(sys.executable).parent / 'apcs-launch'), str(SYSTEM), '--duration',
-               str(duration), '--domain-id', str(20 + os.getpid() % 10)]
+               str(duration)]             # apcs-launch leases a free domain id
     if compose:
         command.append('--compose')
     result = subprocess.run(command, capture_output=True, text=True, timeout=600)
@@ -58,7 +58,9 @@ def main() -> int:
     parser.add_argument('--repeat', type=int, default=3,
                         help='in-process runs per figure (best kept)')
     args = parser.parse_args()
-    os.environ['ROS_DOMAIN_ID'] = str(10 + os.getpid() % 10)
+    from apcs_common.lease import lease
+    held = lease()                     # a domain of its own on this host, for its life
+    os.environ['ROS_DOMAIN_ID'] = str(held.domain_id)
     print('\n'.join(engine.report(args.duration, args.repeat)))
     print()
     rows = []

@@ -104,7 +104,10 @@ def main() -> int:
     parser.add_argument('--role', choices=('reader', 'writer'), help=argparse.SUPPRESS)
     args = parser.parse_args()
     from apcs_common.environment import ensure_dds_environment
-    os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 10))   # a domain of its own
+    if args.role is None:              # its role processes inherit the domain it leased
+        from apcs_common.lease import lease
+        held = lease()                 # a domain of its own on this host, for its life
+        os.environ['ROS_DOMAIN_ID'] = str(held.domain_id)
     ensure_dds_environment()
     if args.role == 'reader':
         reader(args.mode, args.count)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 import os
 import signal
 import subprocess
@@ -36,14 +35,37 @@ class _Executables:
 
 
 BIN = _Executables()
-_counter = itertools.count()
+_for_life: list = []            # leases taken outside a test (at import, module fixtures)
+_this_test: list | None = None  # leases taken during the running test (conftest.py)
 
 
 def domain_id() -> int:
-    """A ROS_DOMAIN_ID for one run of this test process (30..99; apcs-launch leases its own
-    from 150..199, and checks these the same way; the package tests use 100..149 and
-    200..230)."""
-    return 30 + (os.getpid() * 7 + next(_counter)) % 70
+    """A ROS_DOMAIN_ID of its own for one run of this test process, leased on this host
+    (``apcs_common.lease``, from the tests' ids ``lease.TESTS``: 30-149 and 200-232 but 42;
+    apcs-launch leases its own from 150-199), so that no other test process, apcs-launch or
+    user's run on this host shares it. Given to apcs-launch (``--domain-id``), the lease is
+    handed down to that one run (an id an ancestor leased: ``lease.lease``); a second run given
+    it at the same time is refused. Taken during a test, the lease is released when the test
+    ends (``conftest.py``); at import or in a module fixture, it is held for the process's
+    life."""
+    from apcs_common.lease import TESTS, lease
+    held = lease(None, TESTS)
+    (_this_test if _this_test is not None else _for_life).append(held)
+    return held.domain_id
+
+
+def begin_test() -> None:
+    """From now on, ``domain_id`` leases for the running test (conftest.py)."""
+    global _this_test
+    _this_test = []
+
+
+def end_test() -> None:
+    """Release the leases the test took (its processes are gone: its fixtures have ended)."""
+    global _this_test
+    held, _this_test = _this_test or [], None
+    for lease in held:
+        lease.release()
 
 
 class Run(NamedTuple):

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
+from launching import domain_id as leased_domain_id
 from launching import executable
 
 REPO = Path(__file__).resolve().parents[1]
@@ -28,8 +29,11 @@ TICKS = 12
 TIMEOUT_S = 10.0
 
 
+DOMAIN_ID = leased_domain_id()        # leased for this test process
+
+
 def domain_id() -> int:
-    return 150 + os.getpid() % 50
+    return DOMAIN_ID
 
 
 def child_environment() -> dict[str, str]:

@@ -12,7 +12,6 @@ finally.
 from __future__ import annotations
 
 import math
-import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -35,10 +34,10 @@ from apcs_adcs.params import AdcsParams  # noqa: E402
 from apcs_common.ros.convert import joint_state, vector3_stamped  # noqa: E402
 from apcs_common.wire import stamp_ns  # noqa: E402
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS  # noqa: E402
-from launching import NodeProcess  # noqa: E402
+from launching import NodeProcess, domain_id  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-DOMAIN_ID = 200 + os.getpid() % 30
+DOMAIN_ID = domain_id()          # leased for this test process
 NAMESPACE = '/apcs_test'
 MS = 1_000_000
 N_TICKS = 40                   # ticks 0 .. 0.4 s on the node's 10 ms grid

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import pytest
 
+from launching import domain_id
+
 REPO = Path(__file__).resolve().parents[1]
 PROFILE = REPO / 'ros2_ws' / 'config' / 'dds' / 'fastdds_loopback.xml'
 ENV_SCRIPT = REPO / 'scripts' / 'env.sh'
@@ -64,10 +66,12 @@ rclpy.try_shutdown()
 '''
 
 
+PRIVATE_DOMAIN_ID = domain_id()       # leased for this test process's life
+
+
 def private_domain_id() -> int:
-    """A ROS_DOMAIN_ID in 100-149 from this test process's pid, apart from other runs
-    (apcs-launch picks 150..199)."""
-    return 100 + os.getpid() % 50
+    """A ROS_DOMAIN_ID of this test process's own (``launching.domain_id``)."""
+    return PRIVATE_DOMAIN_ID
 
 
 def scripts_environment() -> dict[str, str]:

@@ -9,7 +9,6 @@ reproducible through ROS). Every wait has a timeout and the subprocess is killed
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -34,10 +33,10 @@ from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS  # noqa: E402
 from apcs_sensors.kinds import DEG, KINDS  # noqa: E402
 from apcs_sensors.model import SensorModel  # noqa: E402
 from apcs_sensors.params import params_from_values  # noqa: E402
-from launching import NodeProcess  # noqa: E402
+from launching import NodeProcess, domain_id  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-DOMAIN_ID = 100 + os.getpid() % 50    # 100..149: apart from apcs-launch (150..199)
+DOMAIN_ID = domain_id()              # leased for this test process
 MS = 1_000_000
 N_TICKS = 50                      # ticks 0 .. 0.5 s on the 10 ms grid
 START_TIMEOUT_S = 20.0            # process start and discovery

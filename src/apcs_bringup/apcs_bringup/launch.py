@@ -63,6 +63,7 @@ class Process:
     def __init__(self, label: str, command: list[str], env: dict[str, str], fatal: threading.Event):
         self.label = label
         self.fatal_reason: str | None = None
+        self.last_error = ''           # the text of its last [ERROR] line
         self.popen = subprocess.Popen(command, env=env, stdout=subprocess.PIPE,
                                       stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                       text=True, bufsize=1, start_new_session=True)
@@ -77,6 +78,8 @@ class Process:
                 self.fatal_reason = ('Fast DDS could not parse its XML profile and would fall '
                                      'back to its defaults (multicast on every interface)')
                 self._fatal.set()
+            if '[ERROR]' in line:
+                self.last_error = line.partition(']: ')[2] or line
             print(f'[{self.label}] {line}', flush=True)
 
     def signal(self, number: int) -> None:
@@ -179,13 +182,41 @@ def headerless_every(system: System, extra: dict[str, dict] | None = None) -> in
     return int(round(ratio))
 
 
+def recorded_streams(system: System, extra: dict[str, dict] | None = None) -> dict[str, float]:
+    """The lock-step streams a recording of the system must hold to its end: every topic the
+    recorder records that a node's pure core publishes (its own parameters), absolute name ->
+    period [s]. A node without a pure core, or whose core cannot be built here, adds none (its
+    topics are recorded, not waited for)."""
+    from apcs_bags.topics import CONTRACT_TOPICS
+
+    from .engine import absolute, build_core, core_path
+    recorded = {absolute(topic, system.namespace) for topic in CONTRACT_TOPICS}
+    streams = {}
+    for spec in system.nodes:
+        if core_path(spec) is None:
+            continue
+        try:
+            core = build_core(system, spec, (extra or {}).get(spec.name), check_unknown=False)
+        except ConfigurationError:
+            continue          # its own node refuses it, naming it
+        for topic, period in core.output_periods.items():
+            name = absolute(topic, system.namespace)
+            if name in recorded:
+                streams[name] = period * 1e-9
+    return streams
+
+
 def with_recorder(system: System, output: Path, storage: str,
                   extra: dict[str, dict] | None = None) -> System:
     """The system with a recorder node writing to ``output`` (``extra``: the ``--set``
-    values, which the recorder's pairing of truth/modes with /clock takes into account)."""
+    values, which the recorder's pairing of truth/modes with /clock takes into account); its
+    progress covers every stream of ``recorded_streams`` (docs/LOCKSTEP.md section 6)."""
+    streams = recorded_streams(system, extra)
     recorder = NodeSpec('recorder', 'apcs-record', 'apcs_bags.ros.recorder_node:RecorderNode',
                         (), {'output': str(output), 'storage': storage,
-                             'headerless_every': headerless_every(system, extra)},
+                             'headerless_every': headerless_every(system, extra),
+                             **({'expected_topics': list(streams),
+                                 'expected_periods': list(streams.values())} if streams else {})},
                         package='apcs_bags')
     nodes = []
     for spec in system.nodes:
@@ -231,6 +262,15 @@ def domain_for(system: System, domain_id: int | None):
         return (wanted if wanted is not None else choose_domain_id()), None
     held = lease(wanted)
     return held.domain_id, held
+
+
+def run_nodes(system: System) -> list[str]:
+    """The full name of every node of the run, those run elsewhere (``--only``) included:
+    the dynamics refuses to leave t = 0 while any other is in its domain
+    (``apcs_common.ros.foreign``)."""
+    namespace = system.namespace.rstrip('/')
+    return [f'{namespace}/{name}'
+            for name in (*(spec.name for spec in system.nodes), *system.elsewhere)]
 
 
 def containers_of(system: System, compose: bool) -> dict[str, tuple[str, ...]]:
@@ -293,6 +333,7 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
         dynamics['end_time'] = float(duration)
     if realtime:
         dynamics['mode'] = 'realtime'
+    dynamics['run_nodes'] = run_nodes(system)      # any other in the domain: refused
     commands = build_commands(system, compose, extra)
     print(f'[apcs-launch] {system.name}: {len(commands)} processes, ROS_DOMAIN_ID '
           f'{env["ROS_DOMAIN_ID"]}, DDS profile {env["FASTRTPS_DEFAULT_PROFILES_FILE"]}',
@@ -328,6 +369,14 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
                 if process.popen.poll() is None or process in dead:
                     continue
                 code = process.popen.returncode
+                if process.label == dynamics_label and code == EXIT_CONFIGURATION:
+                    # refused before t = 0 was left (foreign participants in its domain)
+                    process.join_output()
+                    print(f'apcs-launch: error: {process.label}: '
+                          f'{process.last_error or "exited with status 2"}', file=sys.stderr,
+                          flush=True)
+                    status = EXIT_CONFIGURATION
+                    raise _RunOver
                 if process.label == dynamics_label:
                     finished = code == 0
                     print(f'[apcs-launch] {process.label} '

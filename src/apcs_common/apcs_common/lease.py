@@ -12,6 +12,12 @@ its id from being handed out.
 ``lease(None)`` picks a free id (from ``first`` on, in an order that differs between processes,
 so that concurrent launchers do not all try the same id first); ``lease(n)`` takes n or
 refuses it, saying who holds it.
+
+An id leased by an ancestor of the process (the test suite's ``tests/launching.py``
+``domain_id()``, a user's script that took ``lease()`` and starts ``apcs-launch --domain-id
+n``) is handed down to ONE of its descendants: ``lease(n)`` there takes the id's second lock,
+``<id>.run.lock``, so two runs started with the same id by one parent are refused as two
+runs of unrelated parents are.
 """
 
 from __future__ import annotations
@@ -20,12 +26,15 @@ import errno
 import fcntl
 import os
 import socket
+from collections.abc import Sequence
 from pathlib import Path
 
 from .errors import ConfigurationError
 
 DOMAIN_IDS = range(0, 233)            # what ROS 2 allows with the default port mapping
-AUTO = range(150, 200)                # apcs-launch's own ids (tests pass theirs, 30-149, 200-230)
+AUTO = range(150, 200)                # apcs-launch's own ids
+# the test suite's (tests/launching.py); not 42, scripts/env.sh's id for nodes run by hand
+TESTS = tuple(i for i in (*range(30, 150), *range(200, 233)) if i != 42)
 PORT_BASE, DOMAIN_GAIN, UNICAST_OFFSET = 7400, 250, 10
 
 
@@ -80,11 +89,28 @@ class DomainLease:
         self.release()
 
 
-def _try(domain_id: int):
+def ancestors() -> set[int]:
+    """The process ids of this process's parent, its parent's parent, ... (from /proc)."""
+    found = {os.getppid()}
+    pid = os.getpid()
+    for _ in range(64):
+        try:
+            with open(f'/proc/{pid}/stat', encoding='ascii', errors='replace') as stat:
+                fields = stat.read().rpartition(')')[2].split()
+        except OSError:
+            break
+        pid = int(fields[1]) if len(fields) > 1 and fields[1].isdigit() else 0
+        if pid <= 1:
+            break
+        found.add(pid)
+    return found
+
+
+def _try(domain_id: int, suffix: str = 'lock'):
     """The open, locked file of ``domain_id``, or the pid that holds it (a string)."""
     folder = lease_folder()
     folder.mkdir(parents=True, exist_ok=True)
-    handle = open(folder / f'{domain_id}.lock', 'a+', encoding='utf-8')
+    handle = open(folder / f'{domain_id}.{suffix}', 'a+', encoding='utf-8')
     try:
         fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
@@ -99,19 +125,29 @@ def _try(domain_id: int):
     return handle
 
 
-def lease(domain_id: int | None = None, candidates: range = AUTO) -> DomainLease:
+def lease(domain_id: int | None = None, candidates: Sequence[int] = AUTO) -> DomainLease:
     """Take ``domain_id``, or the first free id of ``candidates`` (starting at an offset from
-    the pid).
+    the pid). An id that an ancestor of this process leased is taken from it (its run lock),
+    once.
 
     Raises:
-        ConfigurationError: the id is out of range, leased by another run (naming its pid), or
-            in use by a run that holds no lease; or every candidate is taken.
+        ConfigurationError: the id is out of range, leased by another run (naming its pid),
+            handed down to another run already, or in use by a run that holds no lease; or
+            every candidate is taken.
     """
     if domain_id is not None:
         if isinstance(domain_id, bool) or not isinstance(domain_id, int) \
                 or domain_id not in DOMAIN_IDS:
             raise ConfigurationError(f'domain id {domain_id!r}: expected an integer 0-232')
         found = _try(domain_id)
+        if isinstance(found, str) and found.isdigit() and int(found) in ancestors():
+            parent = found
+            found = _try(domain_id, 'run.lock')
+            if isinstance(found, str):
+                raise ConfigurationError(
+                    f'domain id {domain_id}, leased by pid {parent} (this run\'s parent '
+                    f'process), is used by another of its runs (pid {found}); give each run '
+                    'its own id or leave --domain-id out')
         if isinstance(found, str):
             raise ConfigurationError(f'domain id {domain_id} is leased by another run on this '
                                      f'host (pid {found}); choose another or leave it out')

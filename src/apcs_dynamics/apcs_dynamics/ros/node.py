@@ -2,9 +2,10 @@
 
 The core integrates the plant, owns simulation time and applies the lock-step rule
 (docs/LOCKSTEP.md sections 4-8); this adapter adds only what needs ROS: the graph query that
-tells whether the ``wait_for_nodes`` subscribe to every truth topic, and the node's own clock
-(with ``use_sim_time`` it sets its clock from each ``/clock`` it publishes instead of taking
-its own message back). See README "dynamics node" for the I/O and parameter tables.
+tells whether the ``wait_for_nodes`` subscribe to every truth topic, the look at its domain
+for foreign participants before t = 0 is left (``apcs_common.ros.foreign``), and the node's own
+clock (with ``use_sim_time`` it sets its clock from each ``/clock`` it publishes instead of
+taking its own message back). See README "dynamics node" for the I/O and parameter tables.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from rclpy.time import Time as RosTime
 
 from apcs_common import wire
 from apcs_common.ros.core_node import CoreNode, main_of
+from apcs_common.ros.foreign import admission
 
 from ..core import DynamicsCore
 
@@ -30,7 +32,7 @@ class DynamicsNode(CoreNode):
     def make_core(self, params) -> DynamicsCore:
         self._sets_own_clock = self._drop_own_clock_subscription()
         return DynamicsCore(params, name=self.get_name(), namespace=self.get_namespace(),
-                            observers_ready=self._observers_ready)
+                            observers_ready=self._observers_ready, admit=admission(self))
 
     def _drop_own_clock_subscription(self) -> bool:
         """With use_sim_time, rclpy's TimeSource subscribes the node to /clock; the dynamics
