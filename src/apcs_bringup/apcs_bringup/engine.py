@@ -23,6 +23,7 @@ as one recorded over DDS.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import math
 import time
@@ -56,11 +57,17 @@ def core_path(spec: NodeSpec) -> str | None:
     point of its executable (None: the node has none)."""
     if spec.core:
         return spec.core
-    name = Path(spec.executable).name
+    return _core_entry_points().get(Path(spec.executable).name)
+
+
+@functools.cache
+def _core_entry_points() -> dict[str, str]:
+    """Executable name -> 'module:Class' of the ``apcs.cores`` entry points, read once (a scan
+    of every distribution's metadata: 60 ms, and --check asks for each node twice)."""
+    found: dict[str, str] = {}
     for point in entry_points(group=CORE_GROUP):
-        if point.name == name:
-            return point.value
-    return None
+        found.setdefault(point.name, point.value)
+    return found
 
 
 def load_core_class(path: str, where: str) -> type[Core]:

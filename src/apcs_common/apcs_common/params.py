@@ -319,15 +319,21 @@ def resolve(node_name: str, namespace: str, params_files: Iterable[str | Path] =
 
 def command_line_value(text: str) -> Any:
     """A ``-p name:=value`` text as ROS 2 reads it: YAML, where a plain scalar that reads as
-    an integer or a float is one (rcl takes ``1e-1`` as 0.1, PyYAML as a string)."""
+    an integer or a float is one (rcl takes ``1e-1`` as 0.1, PyYAML as a string); a quoted
+    one stays a string (``['1', '1']`` is a list of strings, as rcl reads it)."""
     try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
         value = yaml.safe_load(text)
     except yaml.YAMLError:
         return text
-    if isinstance(value, str):
+    if isinstance(node, yaml.SequenceNode) and isinstance(value, list):
+        return [_plain_scalar(item, v) for item, v in zip(node.value, value)]
+    return _plain_scalar(node, value)
+
+
+def _plain_scalar(node, value: Any) -> Any:
+    if isinstance(value, str) and isinstance(node, yaml.ScalarNode) and node.style is None:
         return _number_or_text(value)
-    if isinstance(value, list):
-        return [_number_or_text(v) if isinstance(v, str) else v for v in value]
     return value
 
 
@@ -402,7 +408,8 @@ def check_unknown(where: str, unknown: Iterable[str], declared: Iterable[str]) -
     the closest of ``declared``: the one rule for every transport."""
     declared = sorted(declared)
     for name in sorted(unknown):
-        close = difflib.get_close_matches(name, declared, n=1)
+        close = difflib.get_close_matches(name, declared, n=1) or [
+            other for other in declared if other.startswith(name) or name.startswith(other)][:1]
         hint = f'; did you mean {close[0]!r}?' if close else ''
         raise ParameterError(f'{where}: unknown parameter {name!r}{hint} (declared: '
                              f'{", ".join(declared)})')
