@@ -2,22 +2,21 @@
 
 from __future__ import annotations
 
+import struct
 from collections import defaultdict
 from pathlib import Path
 
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
-from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from apcs_common.errors import ApcsError
 from apcs_common.wire import leading_stamp
+
+from .errors import BagError
+from .integrity import CheckedBag, check_bag, seal_mcap
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-
-
-class BagError(ApcsError, ValueError):
-    """A bag cannot be written or read."""
 
 
 def lockstep_qos() -> Qos:
@@ -35,7 +34,9 @@ header_stamp = leading_stamp   # stamp [ns] of a CDR message whose first field i
 class BagWriter:
     """A rosbag2 bag being written: one connection per topic, counts per topic.
 
-    Closing is idempotent; close it on every shutdown path (sqlite3 commits only at close)."""
+    Closing is idempotent; close it on every shutdown path (sqlite3 commits only at close).
+    An MCAP bag is sealed at close: the CRCs of its chunks, data section and summary written
+    (rosbags leaves them zero), so that a damaged bag is found (``integrity.check_bag``)."""
 
     def __init__(self, path: str | Path, storage: str = 'mcap'):
         if storage not in STORAGES:
@@ -43,6 +44,7 @@ class BagWriter:
         self.path = Path(path)
         if self.path.exists():
             raise BagError(f'{self.path}: exists already; a bag is never overwritten')
+        self.storage = storage
         self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
         self._writer.open()
         self._connections = {}
@@ -61,48 +63,67 @@ class BagWriter:
         if self._open:
             self._open = False
             self._writer.close()
+            if self.storage == 'mcap':
+                seal_mcap(self.path / f'{self.path.name}.mcap')
 
 
-def read_messages(path: str | Path, topics: list[str] | None = None):
-    """Yield (topic, bag timestamp [ns], message) of a bag, deserialised, in bag order."""
-    path = Path(path)
+def checked(bag: str | Path | CheckedBag) -> CheckedBag:
+    """``bag`` checked whole (``integrity.check_bag``), once: a CheckedBag is taken as it is."""
+    return bag if isinstance(bag, CheckedBag) else check_bag(bag)
+
+
+def _raw(bag: CheckedBag, topics: list[str] | None):
+    """(connection, timestamp, data) of a checked bag, rosbags' errors as BagError."""
     try:
-        with Reader(path) as reader:
+        with Reader(bag.path) as reader:
             connections = [c for c in reader.connections if topics is None or c.topic in topics]
-            for connection, timestamp, data in reader.messages(connections=connections):
-                yield connection.topic, timestamp, TYPESTORE.deserialize_cdr(data, connection.msgtype)
-    except FileNotFoundError:
-        raise BagError(f'{path}: not a bag (no metadata.yaml)') from None
+            if connections or topics is None:
+                yield from reader.messages(connections=connections)
+    except ReaderError as exc:
+        raise BagError(f'{bag.path}: cannot read the bag: {" ".join(str(exc).split())}') \
+            from None
 
 
-def read_raw(path: str | Path) -> dict[str, list[bytes]]:
+def read_messages(path: str | Path | CheckedBag, topics: list[str] | None = None):
+    """Yield (topic, bag timestamp [ns], message) of a bag, deserialised, in bag order.
+
+    Raises:
+        BagError: the bag is damaged (``integrity.check_bag``), a type is unknown, or a
+            message does not decode as its type.
+    """
+    bag = checked(path)
+    for name, topic in bag.topics.items():
+        if (topics is None or name in topics) and topic.msgtype not in TYPESTORE.types:
+            raise BagError(f'{bag.path}: topic {name!r} has type {topic.msgtype!r}, which the '
+                           'ROS 2 Jazzy message types do not include')
+    for connection, timestamp, data in _raw(bag, topics):
+        try:
+            message = TYPESTORE.deserialize_cdr(data, connection.msgtype)
+        except (struct.error, IndexError, ValueError, UnicodeDecodeError) as exc:
+            raise BagError(f'{bag.path}: the {connection.topic} message at t '
+                           f'{timestamp * 1e-9:.3f} s does not decode as '
+                           f'{connection.msgtype} ({exc}): damaged') from None
+        yield connection.topic, timestamp, message
+
+
+def read_raw(path: str | Path | CheckedBag) -> dict[str, list[bytes]]:
     """topic -> the serialised messages of a bag, in bag order (for exact comparisons)."""
-    path = Path(path)
     topics: dict[str, list[bytes]] = defaultdict(list)
-    try:
-        with Reader(path) as reader:
-            for connection, _, data in reader.messages():
-                topics[connection.topic].append(bytes(data))
-    except FileNotFoundError:
-        raise BagError(f'{path}: not a bag (no metadata.yaml)') from None
+    for connection, _, data in _raw(checked(path), None):
+        topics[connection.topic].append(bytes(data))
     return topics
 
 
-def iter_raw(path: str | Path, topics: list[str] | None = None):
+def iter_raw(path: str | Path | CheckedBag, topics: list[str] | None = None):
     """Yield (topic, msgtype, bag timestamp [ns], serialised message) in bag time order.
 
     Raises:
-        BagError: not a bag, or a selected topic is not in it.
+        BagError: the bag is damaged (``integrity.check_bag``), or a selected topic is not
+            in it.
     """
-    path = Path(path)
-    try:
-        with Reader(path) as reader:
-            known = {c.topic for c in reader.connections}
-            missing = sorted(set(topics or ()) - known)
-            if missing:
-                raise BagError(f'{path}: no topic(s) {missing}; the bag has {sorted(known)}')
-            connections = [c for c in reader.connections if topics is None or c.topic in topics]
-            for connection, timestamp, data in reader.messages(connections=connections):
-                yield connection.topic, connection.msgtype, timestamp, data
-    except FileNotFoundError:
-        raise BagError(f'{path}: not a bag (no metadata.yaml)') from None
+    bag = checked(path)
+    missing = sorted(set(topics or ()) - set(bag.topics))
+    if missing:
+        raise BagError(f'{bag.path}: no topic(s) {missing}; the bag has {sorted(bag.topics)}')
+    for connection, timestamp, data in _raw(bag, topics):
+        yield connection.topic, connection.msgtype, timestamp, data
