@@ -1,26 +1,44 @@
-"""ROS domain ids leased per host (apcs_common.lease): a held id is refused to a second run,
-naming who holds it; an id whose discovery port something binds is refused too; automatic ids
-differ; several apcs-launch started at once all get their own domain."""
+"""Runs that cannot see each other: ROS domain ids leased per host (apcs_common.lease) and
+foreign participants refused before t = 0 (apcs_common.ros.foreign).
+
+A held id is refused to a second run, naming who holds it; an id whose discovery port something
+binds is refused too; automatic ids differ; an id leased by a parent process goes to one of its
+runs. Six apcs-launch started at once (three on one explicit id) never share a domain: each runs
+alone (its bag as a lone run's) or is refused in one line. A plain rclpy node in the run's
+domain makes the launch refuse, before t = 0: found by the lease when it was there first, by the
+dynamics' look at its graph when it joined after the lease."""
 
 from __future__ import annotations
 
+import os
 import re
 import socket
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import pytest
 
 from apcs_common.errors import ConfigurationError
-from apcs_common.lease import discovery_port, lease
-from launching import BIN, REPO
+from apcs_common.lease import TESTS, discovery_port, lease
+from apcs_common.ros.foreign import ForeignWatch, Graph, intruders
+from launching import BIN, REPO, domain_id, read_bag, write_system
+
+SYSTEM = REPO / 'ros2_ws/config/systems/apparatus1_chirp.yaml'     # dynamics and scenario
+RUN_S = 1.0
+LOCKSTEP = ('/apcs/disturbance/torque', '/apcs/truth/attitude', '/apcs/truth/rate', '/clock')
 
 
-
-@pytest.fixture(autouse=True)
+@pytest.fixture()
 def own_folder(tmp_path, monkeypatch):
+    """A lease folder of the test's own: the ids below are then free whatever else runs."""
     monkeypatch.setenv('APCS_LEASE_DIR', str(tmp_path / 'leases'))
+
+
+def environment() -> dict[str, str]:
+    return {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
 
 
 def holder(domain_id: int, folder: Path) -> subprocess.Popen:
@@ -29,11 +47,12 @@ def holder(domain_id: int, folder: Path) -> subprocess.Popen:
             'print("held", flush=True); sys.stdin.read()')
     process = subprocess.Popen([sys.executable, '-c', code, str(domain_id)],
                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-                               env={**__import__('os').environ, 'APCS_LEASE_DIR': str(folder)})
+                               env={**os.environ, 'APCS_LEASE_DIR': str(folder)})
     assert process.stdout.readline().strip() == 'held'
     return process
 
 
+@pytest.mark.usefixtures('own_folder')
 def test_an_id_leased_by_another_run_is_refused_naming_its_pid(tmp_path):
     other = holder(121, tmp_path / 'leases')
     try:
@@ -47,6 +66,7 @@ def test_an_id_leased_by_another_run_is_refused_naming_its_pid(tmp_path):
         assert mine.domain_id == 121
 
 
+@pytest.mark.usefixtures('own_folder')
 def test_an_id_whose_discovery_port_is_bound_is_refused():
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as busy:
         busy.bind(('127.0.0.1', discovery_port(122)))
@@ -57,6 +77,7 @@ def test_an_id_whose_discovery_port_is_bound_is_refused():
         automatic.release()
 
 
+@pytest.mark.usefixtures('own_folder')
 def test_automatic_ids_differ_and_an_id_out_of_range_is_refused():
     held = [lease(None) for _ in range(5)]
     assert len({h.domain_id for h in held}) == 5
@@ -67,31 +88,205 @@ def test_automatic_ids_differ_and_an_id_out_of_range_is_refused():
             lease(bad)
 
 
-def test_runs_started_at_once_each_get_their_own_domain(tmp_path):
-    system = REPO / 'ros2_ws/config/systems/ets6.yaml'
-    env = {k: v for k, v in __import__('os').environ.items() if k != 'ROS_DOMAIN_ID'}
-    env['APCS_LEASE_DIR'] = str(tmp_path / 'leases')
-    runs = [subprocess.Popen([str(BIN / 'apcs-launch'), str(system), '--duration', '1'],
-                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
-            for _ in range(3)]
-    outputs = [run.communicate(timeout=240)[0] for run in runs]
-    assert [run.returncode for run in runs] == [0, 0, 0], outputs
-    ids = [int(re.search(r'ROS_DOMAIN_ID (\d+)', out).group(1)) for out in outputs]
-    assert len(set(ids)) == 3, ids
-    digests = {re.search(r'final state sha256 ([0-9a-f]+)', out).group(1) for out in outputs}
-    assert len(digests) == 1                  # and none heard another: the same final state
-    # an explicit id that a running launcher holds is refused, before anything starts
-    first = subprocess.Popen([str(BIN / 'apcs-launch'), str(system), '--duration', '30',
-                              '--domain-id', '124'], stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True, env=env)
+
+HOLD_AND_REPORT = ('import sys; from apcs_common.lease import lease; held = lease(int(sys.argv[1]));'
+                   ' print("held", flush=True); sys.stdin.read()')
+TRY = ('import sys; from apcs_common.lease import lease\n'
+       'try:\n    lease(int(sys.argv[1]))\n'
+       'except ValueError as exc:\n    print(exc)\nelse:\n    print("held")')
+
+
+@pytest.mark.usefixtures('own_folder')
+def test_an_id_leased_by_a_parent_goes_to_one_of_its_children_only():
+    with lease(None, TESTS) as mine:
+        first = subprocess.Popen([sys.executable, '-c', HOLD_AND_REPORT, str(mine.domain_id)],
+                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        try:
+            assert first.stdout.readline().strip() == 'held'      # handed down
+            second = subprocess.run([sys.executable, '-c', TRY, str(mine.domain_id)],
+                                    capture_output=True, text=True, timeout=60)
+            assert (f'domain id {mine.domain_id}, leased by pid {os.getpid()} (this run\'s '
+                    f'parent process), is used by another of its runs (pid {first.pid})'
+                    in second.stdout), second.stdout + second.stderr
+        finally:
+            first.stdin.close()
+            first.wait(timeout=30)
+        again = subprocess.run([sys.executable, '-c', TRY, str(mine.domain_id)],
+                               capture_output=True, text=True, timeout=60)
+        assert again.stdout.strip() == 'held'        # the first child gave it back
+
+
+def test_the_tests_domain_ids_are_leased_apart_from_apcs_launch_s():
+    import fcntl
+
+    from apcs_common.lease import AUTO, lease_folder
+    ids = [domain_id() for _ in range(3)]
+    assert len(set(ids)) == 3 and not set(ids) & set(AUTO) and 42 not in ids
+    for id_ in ids:                   # each locked, by this process (a lock per open file)
+        with open(lease_folder() / f'{id_}.lock', encoding='utf-8') as handle:
+            assert handle.read().strip() == str(os.getpid())
+            with pytest.raises(BlockingIOError):
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+
+
+def test_a_graph_of_the_run_s_own_nodes_is_clear_and_any_other_is_named():
+    own = ['/apcs/dynamics', '/apcs/scenario']
+    nodes = {'dynamics': frozenset({'/apcs/dynamics'}), 'scenario': frozenset({'/apcs/scenario'})}
+    assert intruders(Graph(tuple(own), nodes), own) == ([], [])
+    watch = ForeignWatch(own, 57)
+    assert watch.check(Graph(tuple(own), nodes), 0.0) == (True, '')
+    seen = Graph((*own, '/intruder', '/apcs/dynamics'), {**nodes, 'x': frozenset({'/intruder'})})
+    clear, refusal = watch.check(seen, 0.0)
+    assert not clear
+    assert refusal.startswith('foreign participants in ROS domain 57: node /intruder, a second '
+                              'node /apcs/dynamics (expected only the 2 nodes of this run')
+    assert '\n' not in refusal
+
+
+def test_a_participant_without_nodes_is_waited_for_then_refused():
+    own = ['/apcs/dynamics']
+    watch = ForeignWatch(own, 57, grace_s=2.0)
+    nameless = Graph(tuple(own), {'a': frozenset(own), 'b': frozenset()})
+    assert watch.check(nameless, 10.0) == (False, '')          # its names may still come
+    assert watch.check(nameless, 11.9) == (False, '')
+    named = Graph((*own, '/apcs/scenario'), {'a': frozenset(own),
+                                             'b': frozenset({'/apcs/scenario'})})
+    assert watch.check(named, 11.95)[1] == 'foreign participants in ROS domain 57: node ' \
+        '/apcs/scenario (expected only the 1 nodes of this run: another run or a tool shares ' \
+        'the domain; stop it, or give this run another --domain-id)'
+    clear, refusal = watch.check(nameless, 12.0)
+    assert not clear and 'a DDS participant without ROS nodes (GUID prefix b)' in refusal
+
+
+def start(*args: str, record: Path | None = None) -> subprocess.Popen:
+    command = [str(BIN / 'apcs-launch'), *args]
+    if record is not None:
+        command += ['--record', str(record)]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=environment(), stdin=subprocess.DEVNULL)
+
+
+def counts(bag: Path) -> dict[str, int]:
+    return {topic: len(messages) for topic, messages in read_bag(bag).items()
+            if topic != '/diagnostics'}
+
+
+@pytest.mark.slow
+def test_six_runs_started_at_once_never_share_a_domain(tmp_path):
+    lone = start(str(SYSTEM), '--duration', str(RUN_S), record=tmp_path / 'lone')
+    out, err = lone.communicate(timeout=120)
+    assert lone.returncode == 0, out + err
+    expected = counts(tmp_path / 'lone')
+    assert {expected[topic] for topic in LOCKSTEP} == {round(RUN_S / 0.01) + 1}
+    shared = str(domain_id())              # three runs given one id: one gets it
+    runs = [start(str(SYSTEM), '--duration', str(RUN_S), *(['--domain-id', shared] if k % 2
+                                                           else []), record=tmp_path / f'r{k}')
+            for k in range(6)]
+    results = []
+    for run in runs:
+        out, err = run.communicate(timeout=240)
+        results.append((run.returncode, out, err))
+    done = [(k, out) for k, (code, out, _) in enumerate(results) if code == 0]
+    refused = [(k, code, err) for k, (code, _, err) in enumerate(results) if code != 0]
+    assert [k for k, _ in done if k % 2 == 0] == [0, 2, 4], results     # the automatic ids
+    assert len([k for k, _ in done if k % 2]) == 1, results             # one of the shared
+    for k, code, err in refused:
+        assert k % 2 and code == 2, results
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(f'apcs-launch: error: domain id {shared}'), err
+        assert not (tmp_path / f'r{k}').exists()          # refused before anything started
+    ids = [int(re.search(r'ROS_DOMAIN_ID (\d+)', out).group(1)) for _, out in done]
+    assert len(set(ids)) == 4 and int(shared) in ids, ids
+    digests = {re.search(r'final state sha256 ([0-9a-f]+)', out).group(1) for _, out in done}
+    assert len(digests) == 1, digests
+    for k, _ in done:                               # none heard another: a lone run's bag
+        assert counts(tmp_path / f'r{k}') == expected, k
+
+
+INTRUDER = r"""
+import sys
+import rclpy
+from geometry_msgs.msg import Vector3Stamped
+from apcs_common.ros.qos import LOCKSTEP_QOS
+rclpy.init(domain_id=int(sys.argv[1]))
+node = rclpy.create_node('intruder')
+if len(sys.argv) > 2:      # it also sends the input the run waits for at t = 0
+    publisher = node.create_publisher(Vector3Stamped, sys.argv[2], LOCKSTEP_QOS)
+    message = Vector3Stamped()
+    message.header.frame_id = 'body'
+    publisher.publish(message)
+print('up', flush=True)
+sys.stdin.read()
+"""
+
+
+def intruder(tmp_path: Path, domain: int | str, *topic: str) -> subprocess.Popen:
+    """A plain rclpy node (not an apcs one) in ``domain``, up until its stdin closes."""
+    script = tmp_path / 'intruder.py'
+    script.write_text(INTRUDER)
+    from apcs_common.environment import ensure_dds_environment
+    env = environment()
+    ensure_dds_environment(env)
+    process = subprocess.Popen([sys.executable, str(script), str(domain), *topic],
+                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
+    assert process.stdout.readline().strip() == 'up'
+    return process
+
+
+def stop(process: subprocess.Popen) -> None:
+    process.stdin.close()
+    process.wait(timeout=30)
+
+
+def test_a_foreign_node_there_before_the_launch_makes_it_refuse_an_explicit_id(tmp_path):
+    domain = domain_id()
+    other = intruder(tmp_path, domain)
     try:
-        line = first.stdout.readline()
-        assert 'ROS_DOMAIN_ID 124' in line, line
-        second = subprocess.run([str(BIN / 'apcs-launch'), str(system), '--duration', '1',
-                                 '--domain-id', '124'], capture_output=True, text=True, env=env,
-                                timeout=60)
-        assert second.returncode == 2
-        assert 'domain id 124 is leased by another run on this host' in second.stderr
+        run = start(str(SYSTEM), '--duration', str(RUN_S), '--domain-id', str(domain),
+                    record=tmp_path / 'bag')
+        out, err = run.communicate(timeout=120)
     finally:
-        first.terminate()
-        first.communicate(timeout=60)
+        stop(other)
+    assert run.returncode == 2, out + err
+    assert err.strip() == (f'apcs-launch: error: domain id {domain} is in use on this host (its '
+                           f'discovery port {discovery_port(domain)} is bound) by a run that '
+                           'holds no lease; choose another')
+    assert 'ROS_DOMAIN_ID' not in out and not (tmp_path / 'bag').exists()   # nothing started
+
+
+def test_a_foreign_node_that_joins_after_the_lease_is_refused_before_t_0(tmp_path):
+    # the dynamics alone waits at t = 0 for an input that the intruder sends
+    system = write_system(tmp_path / 'alone.yaml', [{
+        'name': 'dynamics', 'executable': 'apcs-dynamics',
+        'component': 'apcs_dynamics.ros.node:DynamicsNode', 'parameters': {
+            'plant_file': str(REPO / 'ros2_ws/config/plants/apparatus1.yaml'),
+            'input_topics': ['disturbance/torque'], 'input_limits': [1.0]}}], namespace='/apcs')
+    run = start(str(system), '--duration', str(RUN_S), record=tmp_path / 'bag')
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(run.stdout), daemon=True)
+    reader.start()
+    try:
+        deadline = time.monotonic() + 60
+        while not any('lockstep, plant apparatus1' in line for line in lines):   # at t = 0
+            assert time.monotonic() < deadline and run.poll() is None, lines
+            time.sleep(0.05)
+        domain = int(re.search(r'ROS_DOMAIN_ID (\d+)', ''.join(lines)).group(1))
+        other = intruder(tmp_path, domain, '/apcs/disturbance/torque')
+        try:
+            run.wait(timeout=120)
+        finally:
+            stop(other)
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.wait()
+    reader.join(timeout=10)
+    out, err = ''.join(lines), run.stderr.read()
+    assert run.returncode == 2, out + err
+    assert err.strip() == (f'apcs-launch: error: dynamics: foreign participants in ROS domain '
+                           f'{domain}: node /intruder (expected only the 2 nodes of this run: '
+                           'another run or a tool shares the domain; stop it, or give this run '
+                           'another --domain-id)')
+    assert 'reached' not in out
+    bag = read_bag(tmp_path / 'bag')                   # closed, with t = 0 only
+    assert [stamp for stamp, _ in bag['/clock']] == [0]
