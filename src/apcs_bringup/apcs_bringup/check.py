@@ -20,8 +20,8 @@ naming the first thing that is wrong. It covers:
   summary as not checked;
 - the timing grid: every period a node publishes at is a multiple of the dynamics' step, and
   every input period of the dynamics equals its publisher's (``launch.derive_input_periods``);
-- ``--record``: the folder does not exist yet and one can be made in its parent (a folder is
-  made there and removed at once).
+- ``--record``: the folder does not exist yet and its parent takes a new one
+  (``apcs_common.cliargs.new_folder``).
 
 It starts nothing: no process, no rclpy, no DDS participant, no domain-id lease (the lease is
 taken by the launch itself, at the moment the run starts).
@@ -32,8 +32,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 import math
-import os
-import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -86,8 +85,11 @@ class Plan:
 def check(system: System, *, engine: str = 'processes', compose: bool = False,
           duration: float | str | None = None, domain_id: int | None = None,
           realtime: bool = False, record: str | Path | None = None, storage: str = 'mcap',
-          only: str | None = None, sets: list[str] | tuple[str, ...] = ()) -> Plan:
-    """The checked plan of a launch (see the module's docstring).
+          only: str | None = None, sets: list[str] | tuple[str, ...] = (),
+          overrides: Mapping[str, Mapping[str, Any]] | None = None) -> Plan:
+    """The checked plan of a launch (see the module's docstring). ``sets``: ``--set``
+    texts; ``overrides``: node -> {parameter: value} given as values (a campaign's), before
+    ``sets``.
 
     Raises:
         ConfigurationError: one line, naming the value and what was expected.
@@ -104,7 +106,14 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
         raise ConfigurationError(f'--domain-id {domain_id}: expected an integer '
                                  f'{DOMAIN_IDS[0]}..{DOMAIN_IDS[1]}')
     names = [spec.name for spec in system.nodes]
-    extra = _overrides(system, sets)
+    extra = {}
+    for node, values in (overrides or {}).items():
+        if node not in names:
+            raise ConfigurationError(f'no node {node!r} in {system.path} (nodes: '
+                                     f'{", ".join(names)})')
+        extra[node] = dict(values)
+    for node, values in _overrides(system, sets).items():
+        extra.setdefault(node, {}).update(values)
     kept = _only(system, only)
     if kept is not None and engine == 'inprocess':
         raise ConfigurationError('--only and --engine inprocess: the in-process engine runs '
@@ -194,19 +203,15 @@ def _only(system: System, only: str | None) -> list[str] | None:
 
 
 def _record_folder(record: str | Path) -> Path:
-    path = Path(record).expanduser().absolute()
-    if path.exists() or path.is_symlink():
-        raise ConfigurationError(f'--record {record}: exists already; a bag is never '
-                                 'overwritten (give a new folder)')
-    parent = path.parent
-    if not parent.is_dir():
-        raise ConfigurationError(f'--record {record}: its parent {parent} is not a folder')
-    try:        # os.access says yes to root on a read-only or virtual file system (/proc)
-        os.rmdir(tempfile.mkdtemp(prefix='.apcs-check-', dir=parent))
-    except OSError as error:
-        raise ConfigurationError(f'--record {record}: cannot create a folder in {parent} '
-                                 f'({error.strerror})') from None
-    return path.resolve()
+    """``--record``: a new folder, whose parent takes one (``apcs_common.cliargs``)."""
+    from argparse import ArgumentTypeError
+
+    from apcs_common.cliargs import new_folder
+    try:
+        return new_folder(str(record)).absolute()
+    except ArgumentTypeError as error:
+        raise ConfigurationError(f'--record {error} (a bag is never overwritten)'
+                                 if Path(record).exists() else f'--record {error}') from None
 
 
 def _check_names(system: System) -> None:

@@ -72,13 +72,15 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument('--keep-bags', type=nonnegative_int, metavar='K',
                    help='record the K worst runs (by the first metric with a budget) as bags')
     p.add_argument('--quiet', action='store_true', help='no progress line')
+    p.add_argument('--check', action='store_true',
+                   help='check the campaign file and its system as a launch is checked, '
+                   'print one line and exit (0: ok, 2: the first error); runs nothing')
     return p
 
 
 @entry_point('apcs-campaign')
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
-    from . import execute, report
     from .run import prepare
     from .spec import load_campaign
     try:
@@ -93,6 +95,12 @@ def main(argv: list[str] | None = None) -> int:
             except argparse.ArgumentTypeError as exc:
                 raise ApcsError(f'the default --out: {exc}') from None
         prepared = prepare(campaign)
+        if args.check:
+            print(f'apcs-campaign: ok: {campaign.name} ({campaign.path}): '
+                  f'{len(prepared.samples)} runs of {campaign.duration:g} s on '
+                  f'{campaign.engine} ({campaign.plan} plan, seed {campaign.seed}), system '
+                  f'{prepared.base.system.path} checked', flush=True)
+            return 0
         print(f'[apcs-campaign] {campaign.name}: {len(prepared.samples)} runs of '
               f'{campaign.duration:g} s ({campaign.plan} plan, seed {campaign.seed}) -> {out}',
               file=sys.stderr, flush=True)

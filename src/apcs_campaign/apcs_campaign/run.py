@@ -54,7 +54,15 @@ def _files_digest(found: apply.Base) -> str:
 
 
 def prepare(campaign: Campaign) -> Prepared:
+    """The campaign checked and sampled: its files, paths and ranges, and its base system as
+    ``apcs-launch --check`` checks a launch (``apcs_bringup.check``: every node's parameters
+    with the campaign's ``set`` and ``scenario``, the timing grid, ``duration`` on it).
+
+    Raises:
+        CampaignError: naming the campaign file and what is wrong.
+    """
     found = apply.base(campaign)
+    check_system(campaign, found)
     nominal = apply.nominal(campaign, found)
     apply.check_ranges(campaign, nominal)
     if set(campaign.metrics) & set(LINEAR) and 'adcs' not in found.node_values:
@@ -74,6 +82,23 @@ def prepare(campaign: Campaign) -> Prepared:
         keys.append(hashlib.sha256(json.dumps(inputs, sort_keys=True, default=str).encode())
                     .hexdigest()[:20])
     return Prepared(campaign, found, nominal, draws, seeds, keys)
+
+
+def check_system(campaign: Campaign, found: apply.Base) -> None:
+    """The base system with the campaign's fixed changes, through the launch check (the
+    sampled values are each run's own: a run they break fails, its row says why)."""
+    from apcs_bringup.check import check
+    overrides = {node: dict(values) for node, values in campaign.fixed.items()}
+    if campaign.scenario is not None:
+        for node, values in found.node_values.items():
+            if 'scenario_file' in values:
+                overrides.setdefault(node, {})['scenario_file'] = str(campaign.scenario)
+    try:
+        check(found.system, engine='composed' if campaign.engine == 'composed' else 'inprocess',
+              duration=campaign.duration if campaign.duration > 0 else None,
+              overrides=overrides)
+    except ApcsError as error:
+        raise CampaignError(f'{campaign.path}: {error}') from None
 
 
 def _plain(value):
