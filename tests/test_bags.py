@@ -72,7 +72,9 @@ def test_the_salvage_command_reports_what_it_recovered(tmp_path):
     assert bad.returncode == 2 and 'not an MCAP file' in bad.stderr
 
 
-def test_a_recorder_killed_mid_run_leaves_a_bag_that_salvages_to_a_clean_prefix(tmp_path):
+def test_a_recorder_killed_mid_run_leaves_a_closed_bag_of_a_clean_prefix(tmp_path):
+    # the recorder writes through its writer process (one process per node): SIGKILLed, it
+    # leaves the child to close the bag with what it was handed; no salvage needed
     import os
     import signal
     import time
@@ -102,14 +104,14 @@ def test_a_recorder_killed_mid_run_leaves_a_bag_that_salvages_to_a_clean_prefix(
             launch.kill()
             launch.communicate()
     assert launch.returncode != 0 and 'recorder exited with status -9' in output
-    assert not (bag / 'metadata.yaml').exists()
-    with pytest.raises(BagError):
-        read_raw(bag)
-    result = salvage(bag, tmp_path / 'saved')
-    assert result.chunks >= 2
-    saved = read_raw(tmp_path / 'saved')
+    deadline = time.monotonic() + 30             # the orphaned writer closes the bag
+    while not (bag / 'metadata.yaml').exists():
+        assert time.monotonic() < deadline, 'the writer process did not close the bag'
+        time.sleep(0.1)
+    time.sleep(0.5)
+    raw = read_raw(bag)
     stamps = [TYPESTORE.deserialize_cdr(data, 'geometry_msgs/msg/Vector3Stamped').header.stamp
-              for data in saved['/apcs/truth/beam']]
+              for data in raw['/apcs/truth/beam']]
     ticks = [s.sec * 10 ** 9 + s.nanosec for s in stamps]
     assert len(ticks) > 500
     assert ticks == [k * 10_000_000 for k in range(len(ticks))]   # no gap: a clean prefix

@@ -1,11 +1,13 @@
 """The dynamics node on real topics with a controller written from docs/LOCKSTEP.md alone:
 lock-step, missing and dead controllers, bad commands."""
 
+import os
 import sys
 import textwrap
 
 import numpy as np
 import pytest
+import yaml
 
 from apcs_dynamics.plant import Plant
 from apcs_dynamics.simulator import Simulator
@@ -23,6 +25,7 @@ CONTROLLER = textwrap.dedent('''
     from geometry_msgs.msg import Vector3Stamped
 
     period, torque, nan_at, huge_at, die_after, mute_after = (float(a) for a in sys.argv[1:7])
+    mark = sys.argv[7] if len(sys.argv) > 7 else ''   # a file created once t >= 1 s
     qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL,
                      history=HistoryPolicy.KEEP_LAST, depth=1000)
@@ -40,6 +43,8 @@ CONTROLLER = textwrap.dedent('''
             raise SystemExit(0)
         if t > mute_after * 1e9:
             return                      # alive, subscribed, but silent
+        if mark and t >= 10**9:
+            open(mark, 'a').close()
         out = Vector3Stamped()
         out.header.stamp = msg.header.stamp
         out.header.frame_id = 'body'
@@ -59,12 +64,12 @@ CONTROLLER = textwrap.dedent('''
 
 
 def controller_node(tmp_path, period=0.1, torque=0.01, nan_at=-1.0, huge_at=-1.0,
-                    die_after=1e9, mute_after=1e9):
+                    die_after=1e9, mute_after=1e9, mark=''):
     script = tmp_path / 'controller.py'
     script.write_text(CONTROLLER)
     return {'name': 'acs', 'executable': sys.executable, 'parameters': {},
             'args': [str(script), *(str(v) for v in (period, torque, nan_at, huge_at, die_after,
-                                                     mute_after))]}
+                                                     mute_after, mark))]}
 
 
 def acs_system(tmp_path, controller=True, on_node_exit='stop', **dynamics):
@@ -175,12 +180,18 @@ def test_sigterm_to_a_running_system_stops_it_and_closes_the_bag(tmp_path):
     import time
 
     from launching import BIN, domain_id
-    system = acs_system(tmp_path)
+    mark = tmp_path / 'one-second'
+    system = acs_system(tmp_path, controller=controller_node(tmp_path, mark=str(mark)))
     process = subprocess.Popen([str(BIN / 'apcs-launch'), str(system), '--domain-id',
                                 str(domain_id()), '--record', str(tmp_path / 'bag')],
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
-        time.sleep(6)                              # no end_time: it would run for ever
+        # no end_time: it would run for ever. Stopped once the controller has seen t = 1 s
+        # (a fixed wall-clock wait saw only t = 0 on a loaded machine: still starting)
+        deadline = time.monotonic() + 120
+        while not mark.exists():
+            assert time.monotonic() < deadline and process.poll() is None, 'no progress'
+            time.sleep(0.1)
         process.send_signal(signal.SIGTERM)
         output, _ = process.communicate(timeout=60)
     finally:
@@ -191,7 +202,7 @@ def test_sigterm_to_a_running_system_stops_it_and_closes_the_bag(tmp_path):
     assert process.returncode == 0, output[-3000:]
     assert (tmp_path / 'bag' / 'metadata.yaml').exists()     # closed properly
     stamps = [t for t, _ in read_bag(tmp_path / 'bag')['/apcs/truth/rate']]
-    assert len(stamps) > 10 and stamps == [k * 10_000_000 for k in range(len(stamps))]
+    assert len(stamps) > 50 and stamps == [k * 10_000_000 for k in range(len(stamps))]
 
 
 # An observer that reports its progress slowly: for each /clock message it sleeps, then
@@ -281,3 +292,60 @@ def test_with_sim_time_the_dynamics_sets_its_own_clock_instead_of_taking_its_clo
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+# A node with a pure core (so apcs-launch knows its stream and period) that answers each
+# truth/rate tick with sensors/rf stamped t, but takes `delay` wall seconds per message: no
+# one in the run waits for it, so it falls further and further behind /clock.
+SLOW_CORE = textwrap.dedent('''
+    import time
+    from apcs_common import wire
+    from apcs_common.core import TickCore
+
+    class SlowEcho(TickCore):
+        NAME = 'echo'
+
+        def __init__(self, params, name=None, namespace='/'):
+            super().__init__(name, namespace)
+            self.delay = params.get('delay', 0.0, 'wall time per message', 's')
+            self.tick_on(0.01, {'truth/rate': ('geometry_msgs/msg/Vector3Stamped',
+                                               lambda view: view.vector.z, 0.0)})
+            self.outputs = {'sensors/rf': 'geometry_msgs/msg/Vector3Stamped'}
+            self.output_periods = {'sensors/rf': self.period_ns}
+
+        def compute(self, t_ns, values):
+            time.sleep(self.delay)
+            return [('sensors/rf', wire.vector3_stamped(t_ns, 'body',
+                                                        [0.0, 0.0, values['truth/rate']]))]
+''')
+SLOW_NODE = textwrap.dedent('''
+    import sys
+    from apcs_common.ros.core_node import CoreNode, main_of
+    from slow_echo import SlowEcho
+
+    class SlowEchoNode(CoreNode):
+        CORE = SlowEcho
+        NAMESPACE = '/apcs'
+
+    sys.exit(main_of(SlowEchoNode)())
+''')
+
+
+def test_the_recording_waits_for_a_stream_that_lags_behind_the_clock(tmp_path, monkeypatch):
+    (tmp_path / 'slow_echo.py').write_text(SLOW_CORE)
+    (tmp_path / 'slow_node.py').write_text(SLOW_NODE)
+    monkeypatch.setenv('PYTHONPATH', os.pathsep.join(
+        [str(tmp_path), *filter(None, [os.environ.get('PYTHONPATH')])]))
+    echo = {'name': 'echo', 'executable': sys.executable, 'core': 'slow_echo:SlowEcho',
+            'args': [str(tmp_path / 'slow_node.py')], 'parameters': {'delay': 0.02}}
+    system = acs_system(tmp_path)
+    nodes = yaml.safe_load(system.read_text())['nodes'] + [echo]
+    system = write_system(tmp_path / 'slow.yaml', nodes)
+    run = launch(system, '--duration', '2', record=tmp_path / 'bag', timeout=120)
+    assert run.returncode == 0, run.output[-4000:]
+    bag = read_bag(run.bag)
+    # 201 ticks of 20 ms each: 4 s of wall time behind a run that computes 2 s in well under
+    # that; every one is in the bag, equal to the truth it echoes
+    assert [t for t, _ in bag['/apcs/sensors/rf']] == [k * 10_000_000 for k in range(201)]
+    np.testing.assert_array_equal([msg.vector.z for _, msg in bag['/apcs/sensors/rf']],
+                                  rates_of(bag))

@@ -10,27 +10,42 @@ latest /clock instead stamped it a tick early whenever it overtook its /clock). 
 whose /clock has not arrived waits for it; at the end, any still waiting is written with the
 latest /clock. The bag is closed on every exit path: end of run, Ctrl-C, SIGTERM.
 
-Parameter ``writer``: 'inline' writes the bag in this node; 'process' hands the messages to a
-child process that writes it (``apcs_bags.writer_process``: every 0.1 s of simulated time or
-1 MiB, and at the end), which takes the bag's cost off a composed container's one thread and
-closes the bag even if the recorder is killed; 'auto' (default) is 'process' when the
-recorder is composed on an in-process bus, 'inline' otherwise.
+Progress (``recorder/progress``, rosgraph_msgs/Clock, docs/LOCKSTEP.md section 6): the time up
+to which every message of every *expected* topic has been handed to the bag writer. The
+expected topics and their periods (``expected_topics``, ``expected_periods``; apcs-launch
+--record sets them from the publishers' own parameters) are the lock-step streams of the run:
+a topic of period P whose latest written message is stamped s is complete up to s + P - 1 ns,
+and the progress is the least of these, so the dynamics, which never leads the progress by
+more than its window and finishes only once the progress reaches end_time, waits for the
+last message of every stream, not only for /clock. A topic whose publishers have all left
+the graph after it published is no longer waited for (logged once); a topic that holds the
+progress back for 2 s (wall) is logged with its last stamp. Without expected topics the
+progress is the latest /clock written.
+
+Parameter ``writer``: 'process' (the default, also what 'auto' means) hands the messages to
+a child process that writes the bag (``apcs_bags.writer_process``: every 0.1 s of simulated
+time or 1 MiB, and at the end), which takes the bag's cost off the recorder's thread and
+closes the bag even if the recorder is killed (SIGKILL included: the bag keeps what was handed
+over and needs no salvage); 'inline' writes the bag in this node.
 """
 
 from __future__ import annotations
 
 import importlib
+import math
+import time
 from collections import deque
 
 from typing import NamedTuple
 
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.qos import HistoryPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock
 
 from apcs_common import wire
 from apcs_common.errors import ApcsError, ConfigurationError
 from apcs_common.nodehelp import NodeHelp
-from apcs_common.ros import local_bus
 from apcs_common.ros.core_node import NodeParameters
 from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
@@ -45,6 +60,8 @@ RECORDER_QOS = QoSProfile(reliability=LOCKSTEP_QOS.reliability, durability=LOCKS
                           history=HistoryPolicy.KEEP_LAST, depth=10000)
 WRITERS = ('auto', 'inline', 'process')
 FLUSH_NS = 100_000_000      # a 'process' writer gets what was recorded every 0.1 s simulated
+WATCH_S = 0.5               # [s] wall: how often publishers that left and stalls are looked for
+STALL_S = 2.0               # [s] wall: a topic holding the progress this long is logged
 
 
 class RecorderSettings(NamedTuple):
@@ -52,6 +69,7 @@ class RecorderSettings(NamedTuple):
     storage: str
     writer: str                 # 'auto', 'inline' or 'process'
     headerless_every: int
+    expected: dict[str, int]    # topic (as given) -> period [ns]
 
 
 def recorder_settings(params, name: str = 'recorder', namespace: str = '/') -> RecorderSettings:
@@ -59,10 +77,15 @@ def recorder_settings(params, name: str = 'recorder', namespace: str = '/') -> R
     the node's, or the one ``--help`` reads), every one before any is refused."""
     output = params.get('output', '', 'bag folder to create', '')
     storage = params.get('storage', 'mcap', "'mcap' or 'sqlite3'", '')
-    writer = params.get('writer', 'auto', "'inline', 'process' (a child process writes the "
-                        "bag) or 'auto' ('process' when composed on an in-process bus)", '')
+    writer = params.get('writer', 'auto', "'process' (a child process writes the bag, and "
+                        "closes it if the recorder dies), 'inline' or 'auto' (= 'process')", '')
     every = params.get('headerless_every', 1, 'a message without a header is published on '
                        'every n-th /clock tick (truth.modes_period / clock_period)', '')
+    topics = params.get('expected_topics', [], 'the lock-step topics the progress waits for '
+                        '(apcs-launch --record: every stream a node of the system publishes)',
+                        '', kind='string[]')
+    periods = params.get('expected_periods', [], 'the period of each expected topic', 's',
+                         kind='double[]')
     if not isinstance(output, str) or not output:
         given = 'is empty' if output == '' else f'{output!r}'
         raise ConfigurationError(f'parameter output {given}; expected a bag folder path')
@@ -74,7 +97,27 @@ def recorder_settings(params, name: str = 'recorder', namespace: str = '/') -> R
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ConfigurationError(f'parameter headerless_every {every!r}; expected an '
                                  'integer >= 1')
-    return RecorderSettings(output, storage, writer, every)
+    return RecorderSettings(output, storage, writer, every,
+                            expected_streams(list(topics or []), list(periods or []), namespace))
+
+
+def expected_streams(topics: list, periods: list, namespace: str = '/') -> dict[str, int]:
+    """expected_topics and expected_periods checked: topic -> period [ns]."""
+    if len(topics) != len(periods):
+        raise ConfigurationError(f'parameters expected_topics {topics} and expected_periods '
+                                 f'{periods}: expected one period per topic')
+    recorded = {absolute(topic, namespace) for topic in CONTRACT_TOPICS}
+    streams = {}
+    for topic, period in zip(topics, periods):
+        if not isinstance(topic, str) or absolute(topic, namespace) not in recorded:
+            raise ConfigurationError(f'parameter expected_topics: {topic!r} is not a recorded '
+                                     f'topic; expected some of {list(CONTRACT_TOPICS)}')
+        if (isinstance(period, bool) or not isinstance(period, (int, float))
+                or not math.isfinite(period) or not period > 0):
+            raise ConfigurationError(f'parameter expected_periods: {period!r} for {topic}; '
+                                     'expected a period > 0 [s]')
+        streams[topic] = round(period * 1e9)
+    return streams
 
 
 class RecorderNode(BusNode):
@@ -86,12 +129,12 @@ class RecorderNode(BusNode):
         self._bag = None                      # none yet: a refused node has nothing to close
         self._headerless: dict[str, tuple[int, deque]] = {}   # topic -> (count, waiting)
         try:
-            output, storage, writer, every = recorder_settings(
+            output, storage, writer, every, expected = recorder_settings(
                 NodeParameters(self), self.get_name(), self.get_namespace())
         except ApcsError as exc:
             raise NodeConfigurationError(self, exc) from None
         if writer == 'auto':
-            writer = 'process' if local_bus.current() is not None else 'inline'
+            writer = 'process'
         namespace = self.get_namespace()
         topics = {absolute(topic, namespace): msgtype for topic, msgtype in CONTRACT_TOPICS.items()}
         try:
@@ -118,20 +161,84 @@ class RecorderNode(BusNode):
                 kind, name, lambda data, n=name, h=msgtype in HEADERLESS: self._on(n, data, h),
                 qos, raw=True)
         self._progress = self.create_publisher(Clock, 'recorder/progress', LOCKSTEP_QOS)
-        self.get_logger().info(f'recording {len(CONTRACT_TOPICS)} topics to {output} ({storage}, '
-                               f'{writer} writer)')
+        # topic -> (period [ns], stamp of its latest message written, -1: none yet)
+        self._streams = {absolute(topic, namespace): [period, -1]
+                         for topic, period in expected.items()}
+        self._gone: set[str] = set()          # expected topics whose publishers all left
+        self._reported = -1                   # the progress last published [ns]
+        self._moved = time.monotonic()        # wall time it last moved [s]
+        self._stall_logged: set[str] = set()
+        if self._streams:
+            self.create_timer(WATCH_S, self._watch,
+                              clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(
+            f'recording {len(CONTRACT_TOPICS)} topics to {output} ({storage}, {writer} writer)'
+            + (f'; progress covers {len(self._streams)} streams' if self._streams else ''))
+
+    def _write(self, topic: str, stamp: int, data: bytes) -> None:
+        """Hand one message to the bag writer, and count it in its stream's progress."""
+        self._bag.write(topic, stamp, data)
+        stream = self._streams.get(topic)
+        if stream is not None and stamp > stream[1]:
+            stream[1] = stamp
+            if topic in self._gone:               # it publishes again: waited for again
+                self._gone.discard(topic)
+
+    def complete_ns(self) -> int:
+        """The time [ns] up to which every message of every expected topic is written (-1:
+        not yet known); without expected topics, the latest /clock written."""
+        if not self._streams:
+            return self._latest_clock if self._pairing is not None else -1
+        ends = [last + period - 1 if last >= 0 else -1
+                for topic, (period, last) in self._streams.items() if topic not in self._gone]
+        return min(ends) if ends else self._latest_clock
+
+    def _report(self) -> None:
+        """Publish the progress if it moved."""
+        done = self.complete_ns()
+        if done > self._reported:
+            self._reported = done
+            self._moved = time.monotonic()
+            self._progress.publish(wire.clock(done))
+
+    def _watch(self) -> None:
+        """Expected topics whose publishers all left are no longer waited for; a topic that
+        holds the progress back for STALL_S is logged once, with its last stamp."""
+        for topic, (period, last) in self._streams.items():
+            if topic in self._gone or last < 0 or last + period - 1 >= self._latest_clock:
+                continue                 # not behind /clock
+            if self.count_publishers(topic) == 0:
+                self._gone.add(topic)
+                self.get_logger().warning(
+                    f'{topic} has no publisher any more (last message stamped {last * 1e-9:.6f}'
+                    ' s): the progress no longer waits for it')
+        self._report()
+        if time.monotonic() - self._moved < STALL_S:
+            return
+        for topic, (period, last) in self._streams.items():
+            done = last + period - 1 if last >= 0 else -1
+            if (topic not in self._gone and topic not in self._stall_logged
+                    and done == self._reported and done < self._latest_clock):
+                self._stall_logged.add(topic)
+                since = f'last message stamped {last * 1e-9:.6f} s' if last >= 0 else \
+                    'no message yet'
+                self.get_logger().warning(
+                    f'the progress ({self._reported * 1e-9:.6f} s) waits for {topic} ({since};'
+                    f' /clock at {self._latest_clock * 1e-9:.6f} s) for {STALL_S:g} s (wall)')
 
     def _on(self, topic: str, data: bytes, headerless: bool) -> None:
         if headerless:
             if self._pairing is False:
-                self._bag.write(topic, self._latest_clock, data)
+                self._write(topic, self._latest_clock, data)
+                self._report()
                 return
             count, waiting = self._headerless.setdefault(topic, (0, deque()))
             waiting.append(data)
             self._pair(topic)
+            self._report()
             return
         stamp = header_stamp(data)
-        self._bag.write(topic, stamp, data)
+        self._write(topic, stamp, data)
         if topic == '/clock':
             self._latest_clock = stamp
             if self._pairing is None:
@@ -143,7 +250,7 @@ class RecorderNode(BusNode):
             if self._flushed is not None and stamp - self._flushed >= FLUSH_NS:
                 self._bag.flush()
                 self._flushed = stamp
-            self._progress.publish(wire.clock(stamp))
+        self._report()
 
     def _start_pairing(self, first_clock: int) -> None:
         """Pairing by count needs the run from t = 0; a recorder that joined later (its first
@@ -157,7 +264,7 @@ class RecorderNode(BusNode):
             'latest /clock, which may be a tick early')
         for topic, (count, waiting) in self._headerless.items():
             while waiting:
-                self._bag.write(topic, first_clock, waiting.popleft())
+                self._write(topic, first_clock, waiting.popleft())
 
     def _pair(self, topic: str) -> None:
         """Write the waiting messages of a headerless topic whose /clock has arrived."""
@@ -169,7 +276,7 @@ class RecorderNode(BusNode):
             # a topic that first appears after 100,000 /clock ticks has lost its pairs: the
             # latest /clock then
             stamp = self._clocks[index] if index >= 0 else self._latest_clock
-            self._bag.write(topic, stamp, waiting.popleft())
+            self._write(topic, stamp, waiting.popleft())
             count += 1
         self._headerless[topic] = (count, waiting)
 
