@@ -104,6 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f'[apcs-campaign] {campaign.name}: {len(prepared.samples)} runs of '
               f'{campaign.duration:g} s ({campaign.plan} plan, seed {campaign.seed}) -> {out}',
               file=sys.stderr, flush=True)
+        from . import execute, report
         rows = execute.execute(prepared, out, args.workers, args.scheduler, args.resume,
                                progress=not args.quiet)
         keep = args.keep_bags if args.keep_bags is not None else campaign.keep_bags
