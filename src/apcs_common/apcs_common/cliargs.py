@@ -25,6 +25,7 @@ import argparse
 import functools
 import math
 import os
+import signal
 import sys
 import tempfile
 from collections.abc import Callable
@@ -276,12 +277,25 @@ def new_folder(text: str) -> Path:
 
 # -- Ctrl-C -----------------------------------------------------------------------------------
 def entry_point(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]:
-    """Decorate a command's ``main(argv)``: Ctrl-C (KeyboardInterrupt) at any moment, in its
-    imports too, ends it with one line ``PROG: interrupted`` and exit status 130; a closed
-    standard output (``| head``) ends it quietly with status 1 (a shell's ``141`` aside)."""
+    """Decorate a command's ``main(argv)``: Ctrl-C (SIGINT) at any moment, in its imports too,
+    ends it with one line ``PROG: interrupted`` and exit status 130; a closed standard output
+    (``| head``) ends it quietly with status 1.
+
+    An interrupt inside the import of an extension module can surface as another exception
+    (NumPy's C import turns it into an ImportError that no longer holds it), so the SIGINT
+    itself is noted: any exception after one is the interrupt's."""
     def wrap(main: Callable[..., int]) -> Callable[..., int]:
         @functools.wraps(main)
         def run(argv: list[str] | None = None) -> int:
+            received: list[int] = []
+
+            def on_interrupt(signum, frame):
+                received.append(signum)
+                signal.default_int_handler(signum, frame)      # raises KeyboardInterrupt
+            try:
+                previous = signal.signal(signal.SIGINT, on_interrupt)
+            except ValueError:                   # not the main thread: Python's own handler
+                previous = None
             try:
                 return main(argv)
             except KeyboardInterrupt:
@@ -293,5 +307,13 @@ def entry_point(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]
                 except (OSError, ValueError):
                     pass
                 return 1
+            except Exception:
+                if not received:
+                    raise
+                print(f'{prog}: interrupted', file=sys.stderr, flush=True)
+                return EXIT_INTERRUPTED
+            finally:
+                if previous is not None:
+                    signal.signal(signal.SIGINT, previous)
         return run
     return wrap
