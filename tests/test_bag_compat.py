@@ -123,3 +123,24 @@ def test_the_mcap_file_reads_with_the_mcap_library_and_its_ros2_decoder(bag):
         assert [d.label for d in a.layout.dim] == [d.label for d in b.layout.dim]
         assert all(math.isclose(x, y, rel_tol=0, abs_tol=0) for x, y in zip(a.data, b.data))
     assert len(decoded['/apcs/truth/beam']) == len(ours['/apcs/truth/beam']) > 0
+
+
+def test_a_recorded_bag_passes_the_integrity_check_with_every_crc_written(bag):
+    import zlib
+
+    from mcap.records import Chunk
+    from mcap.stream_reader import StreamReader
+
+    from apcs_bags.integrity import check_bag
+
+    info = _metadata(bag)
+    checked = check_bag(bag)
+    assert {name: (t.msgtype, t.count) for name, t in checked.topics.items()} == {
+        t['topic_metadata']['name']: (t['topic_metadata']['type'], t['message_count'])
+        for t in info['topics_with_message_count']}
+    # the recorder's writer seals the file: the MCAP library validates every chunk's CRC and
+    # the data section's, and each chunk's equals zlib's CRC-32 of its records (the spec)
+    with open(bag / info['relative_file_paths'][0], 'rb') as stream:
+        records = list(StreamReader(stream, emit_chunks=True, validate_crcs=True).records)
+    chunks = [r for r in records if isinstance(r, Chunk)]
+    assert chunks and all(c.uncompressed_crc == zlib.crc32(c.data) != 0 for c in chunks)
