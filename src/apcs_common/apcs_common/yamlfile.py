@@ -187,8 +187,8 @@ def _check_expanded(root) -> None:
         sizes[id(node)] = total
 
 
-class Loader(Reader, Scanner, Parser, _Composer, _Constructor, _Resolver):
-    """The project's YAML loader (PyYAML's pure-Python SafeLoader with the rules above)."""
+class PythonLoader(Reader, Scanner, Parser, _Composer, _Constructor, _Resolver):
+    """The project's YAML loader over PyYAML's pure-Python parser."""
 
     def __init__(self, stream):
         Reader.__init__(self, stream)
@@ -199,14 +199,31 @@ class Loader(Reader, Scanner, Parser, _Composer, _Constructor, _Resolver):
         _Resolver.__init__(self)
 
 
-def loads(text: str) -> Any:
-    """The one document of a YAML text (None if it holds none), with the rules above.
+try:
+    from yaml._yaml import CParser
+except ImportError:             # PyYAML built without libyaml: the same rules, slower
+    Loader = PythonLoader
+else:
+    class Loader(_Composer, _Constructor, _Resolver, CParser):
+        """The project's YAML loader: libyaml's events (about 10 times faster than PyYAML's
+        parser), composed and constructed with the rules above."""
+
+        def __init__(self, stream):
+            CParser.__init__(self, stream)
+            _Composer.__init__(self)
+            _Constructor.__init__(self)
+            _Resolver.__init__(self)
+
+
+def loads(text: str, loader: type = None) -> Any:
+    """The one document of a YAML text (None if it holds none), with the rules above;
+    ``loader``: :class:`Loader` (libyaml's parser when PyYAML has it) or :class:`PythonLoader`.
 
     Raises:
         yaml.YAMLError: not YAML, or a rule broken (:class:`YamlLimitError`); :func:`describe`
             gives it as one line.
     """
-    loader = Loader(text)
+    loader = (loader or Loader)(text)
     try:
         return loader.get_single_data()
     except RecursionError:      # the depth limit keeps PyYAML's recursion well below this
