@@ -134,7 +134,7 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
         dynamics['mode'] = 'realtime'
     checked, unchecked, cores = [], [], {}
     for spec in system.nodes:
-        if core_path(spec) is None:
+        if core_path(spec) is None and engine != 'inprocess':   # inprocess: refused, named
             unchecked.append(spec.name)
             continue
         cores[spec.name] = build_core(system, spec, extra.get(spec.name), check_unknown=True)

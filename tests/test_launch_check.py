@@ -1,0 +1,151 @@
+"""apcs-launch --check: the one validation of a run, before anything starts (apcs_bringup/check.py).
+
+The bad inputs it refuses are in the corpus (tests/corpus/system.py, launch.py, campaign.py);
+here: what it accepts, that it starts nothing, and that every launch path runs it first."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from apcs_bringup import launch
+from apcs_bringup.check import check
+from apcs_bringup.system import load_system
+from apcs_common.errors import ConfigurationError
+from apcs_common.resources import system_file
+
+SYSTEMS = ('ets6', 'apparatus1_chirp', 'apparatus2_step')
+
+
+@pytest.mark.parametrize('engine', launch.ENGINES)
+@pytest.mark.parametrize('system', SYSTEMS)
+def test_every_installed_system_passes_the_check_on_every_engine(system, engine, capsys):
+    assert launch.main([system, '--check', '--engine', engine, '--duration', '2']) == 0
+    out, err = capsys.readouterr()
+    lines = out.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f'apcs-launch: ok: {system} ') and not err
+    assert f'engine {engine}' in lines[0] and 'duration 2 s' in lines[0]
+
+
+# Runs apcs-launch --check for each engine in a fresh interpreter in which every way of
+# starting a process and the domain-id lease raise; reports the modules loaded (no rclpy).
+# numpy.testing runs a program at its import (numpy 2's check_support_sve, which SciPy's
+# array API layer imports): it is imported first, as a library's business, not the check's.
+PROBE = r'''
+import json, os, subprocess, sys
+import numpy.testing
+def refuse(*args, **kwargs):
+    raise AssertionError('the check started something')
+subprocess.Popen.__init__ = refuse
+os.fork = os.posix_spawn = os.posix_spawnp = os.execv = os.execve = refuse
+import apcs_common.lease
+apcs_common.lease.lease = refuse
+from apcs_bringup.launch import main
+codes = [main(['ets6', '--check', '--engine', e, '--record', 'bag']) for e in sys.argv[1:]]
+codes.append(main(['ets6', '--check', '--only', 'acs,adcs']))
+print(json.dumps({'codes': codes, 'modules': sorted(m for m in sys.modules
+                  if m.partition('.')[0] in ('rclpy', 'rpyutils', 'rosidl_runtime_py'))}))
+'''
+
+
+def test_the_check_starts_no_process_loads_no_rclpy_and_takes_no_lease(tmp_path):
+    import psutil
+    result = subprocess.run([sys.executable, '-c', PROBE, *launch.ENGINES], cwd=tmp_path,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout.splitlines()[-1])
+    assert report['codes'] == [0] * (len(launch.ENGINES) + 1), result.stdout
+    assert report['modules'] == []          # no rclpy: no context, no DDS participant
+    assert not (tmp_path / 'bag').exists()
+    assert psutil.Process().children(recursive=True) == []
+
+
+@pytest.mark.parametrize('engine', launch.ENGINES)
+def test_a_launch_that_fails_the_check_starts_nothing_and_leaves_the_record_folder(
+        engine, tmp_path, monkeypatch, capsys):
+    started = []
+    monkeypatch.setattr(launch, 'run_system', lambda *a, **k: started.append(a) or 0)
+    monkeypatch.setattr(launch, 'run_engine', lambda *a, **k: started.append(a) or 0)
+    bag = tmp_path / 'bag'
+    bag.mkdir()
+    (bag / 'metadata.yaml').write_text('recorded before\n')
+    assert launch.main(['ets6', '--engine', engine, '--duration', '1',
+                        '--record', str(bag)]) == 2
+    assert 'exists' in capsys.readouterr().err
+    new = tmp_path / 'new'
+    assert launch.main(['ets6', '--engine', engine, '--duration', '1', '--record', str(new),
+                        '--set', 'dynamics.stepp=0.01']) == 2
+    assert "did you mean 'step'" in capsys.readouterr().err
+    assert started == [] and not new.exists()
+    assert sorted(p.name for p in bag.iterdir()) == ['metadata.yaml']
+    assert (bag / 'metadata.yaml').read_text() == 'recorded before\n'
+
+
+@pytest.mark.parametrize('engine', launch.ENGINES)
+def test_every_launch_path_runs_the_plan_the_check_made(engine, tmp_path, monkeypatch):
+    runs = []
+    monkeypatch.setattr(launch, 'run_system', lambda system, duration, compose, domain, rt,
+                        extra: runs.append((system, extra)) or 0)
+    monkeypatch.setattr(launch, 'run_engine', lambda system, duration, rt, extra, record,
+                        storage: runs.append((system, extra)) or 0)
+    assert launch.main(['ets6', '--engine', engine, '--duration', '3',
+                        '--record', str(tmp_path / 'bag')]) == 0
+    (system, extra), = runs
+    # the derived input periods (acs/torque from the ACS's own 0.1 s) and the duration
+    assert extra['dynamics']['input_periods'] == [0.1, 0.01, 0.01]
+    assert extra['dynamics']['end_time'] == 3.0
+    names = [spec.name for spec in system.nodes]
+    assert ('recorder' in names) == (engine != 'inprocess')
+
+
+def test_an_integer_is_a_valid_double_and_an_unknown_name_gets_the_closest(capsys):
+    assert launch.main(['ets6', '--check', '--set', 'dynamics.input_timeout=10']) == 0
+    capsys.readouterr()
+    assert launch.main(['ets6', '--check', '--set', 'acs.perod=0.1']) == 2
+    line = capsys.readouterr().err.strip()
+    assert "unknown parameter 'perod'; did you mean 'period'?" in line
+    assert line.count('\n') == 0
+
+
+def test_only_keeps_the_named_nodes_and_the_others_run_elsewhere():
+    system = load_system(system_file('ets6'))
+    plan = check(system, only='acs,adcs')
+    assert [spec.name for spec in plan.system.nodes] == ['acs', 'adcs']
+    assert set(plan.system.elsewhere) == {'dynamics', 'sensors', 'scenario'}
+    assert 'elsewhere: dynamics, sensors, scenario' in plan.summary()
+
+
+def _system(tmp_path: Path, edit) -> Path:
+    source = system_file('ets6')
+    data = yaml.safe_load(Path(source).read_text())
+    for node in data['nodes']:
+        for key, value in (node.get('parameters') or {}).items():
+            if key.endswith('_file') and '://' not in value:
+                node['parameters'][key] = str((Path(source).parent / value).resolve())
+    edit(data)
+    path = tmp_path / 'system.yaml'
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def test_nested_parameters_are_flattened_as_in_a_parameter_file(tmp_path):
+    def edit(data):
+        data['nodes'][0]['parameters']['truth'] = {'modes_period': 0.02}
+    system = load_system(_system(tmp_path, edit))
+    assert system.node('dynamics').parameters['truth.modes_period'] == 0.02
+    check(system)
+
+
+def test_a_node_without_a_pure_core_is_named_as_not_checked(tmp_path):
+    def edit(data):
+        data['nodes'].append({'name': 'mine', 'executable': '/bin/true'})
+    plan = check(load_system(_system(tmp_path, edit)))
+    assert plan.unchecked == ('mine',)
+    assert 'no pure core (not checked here): mine' in plan.summary()
+    with pytest.raises(ConfigurationError, match="'mine'.*no pure core"):
+        check(load_system(_system(tmp_path, edit)), engine='inprocess')
