@@ -105,8 +105,8 @@ def test_an_id_leased_by_a_parent_goes_to_one_of_its_children_only():
             assert first.stdout.readline().strip() == 'held'      # handed down
             second = subprocess.run([sys.executable, '-c', TRY, str(mine.domain_id)],
                                     capture_output=True, text=True, timeout=60)
-            assert (f'domain id {mine.domain_id}, leased by pid {os.getpid()} (this run\'s '
-                    f'parent process), is used by another of its runs (pid {first.pid})'
+            assert (f'domain id {mine.domain_id}, leased by pid {os.getpid()} (a parent '
+                    f'process of this run), is used by another of its runs (pid {first.pid})'
                     in second.stdout), second.stdout + second.stderr
         finally:
             first.stdin.close()
@@ -114,6 +114,21 @@ def test_an_id_leased_by_a_parent_goes_to_one_of_its_children_only():
         again = subprocess.run([sys.executable, '-c', TRY, str(mine.domain_id)],
                                capture_output=True, text=True, timeout=60)
         assert again.stdout.strip() == 'held'        # the first child gave it back
+
+
+@pytest.mark.usefixtures('own_folder')
+def test_a_parent_s_pid_left_in_a_lock_file_hands_nothing_down(tmp_path):
+    from apcs_common.lease import lease_folder
+    other = holder(126, tmp_path / 'leases')      # another process (not a parent) holds 126
+    try:
+        (lease_folder() / '126.lock').write_text(f'{os.getpid()}\n')    # stale text
+        child = subprocess.run([sys.executable, '-c', TRY, '126'], capture_output=True,
+                               text=True, timeout=60)
+        assert child.stdout.strip() == ('domain id 126 is leased by another run on this host '
+                                        f'(pid {other.pid}); choose another or leave it out')
+    finally:
+        other.stdin.close()
+        other.wait(timeout=30)
 
 
 def test_the_tests_domain_ids_are_leased_apart_from_apcs_launch_s():

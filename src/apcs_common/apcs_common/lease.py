@@ -106,6 +106,26 @@ def ancestors() -> set[int]:
     return found
 
 
+def lock_holder(path: Path, written: str) -> int | None:
+    """The pid of the process whose ``flock`` holds ``path``, from the kernel's /proc/locks
+    (exact, where ``written``, the pid in the file, may be a previous holder's: a new holder
+    writes its own just after it locks); ``written`` if /proc/locks cannot be read; None: not
+    known."""
+    try:
+        info = os.stat(path)
+        with open('/proc/locks', encoding='ascii', errors='replace') as locks:
+            lines = locks.read().splitlines()
+    except OSError:
+        return int(written) if written.isdigit() else None
+    where = f'{os.major(info.st_dev):02x}:{os.minor(info.st_dev):02x}:{info.st_ino}'
+    for line in lines:
+        fields = line.split()
+        if len(fields) >= 6 and fields[1] == 'FLOCK' and fields[5] == where \
+                and fields[4].isdigit():
+            return int(fields[4])
+    return None
+
+
 def _try(domain_id: int, suffix: str = 'lock'):
     """The open, locked file of ``domain_id``, or the pid that holds it (a string)."""
     folder = lease_folder()
@@ -140,17 +160,18 @@ def lease(domain_id: int | None = None, candidates: Sequence[int] = AUTO) -> Dom
                 or domain_id not in DOMAIN_IDS:
             raise ConfigurationError(f'domain id {domain_id!r}: expected an integer 0-232')
         found = _try(domain_id)
-        if isinstance(found, str) and found.isdigit() and int(found) in ancestors():
-            parent = found
-            found = _try(domain_id, 'run.lock')
+        if isinstance(found, str):
+            holder = lock_holder(lease_folder() / f'{domain_id}.lock', found)
+            if holder is None or holder not in ancestors():
+                raise ConfigurationError(
+                    f'domain id {domain_id} is leased by another run on this host (pid '
+                    f'{holder or found}); choose another or leave it out')
+            found = _try(domain_id, 'run.lock')             # handed down: to one run
             if isinstance(found, str):
                 raise ConfigurationError(
-                    f'domain id {domain_id}, leased by pid {parent} (this run\'s parent '
-                    f'process), is used by another of its runs (pid {found}); give each run '
-                    'its own id or leave --domain-id out')
-        if isinstance(found, str):
-            raise ConfigurationError(f'domain id {domain_id} is leased by another run on this '
-                                     f'host (pid {found}); choose another or leave it out')
+                    f'domain id {domain_id}, leased by pid {holder} (a parent process of this '
+                    f'run), is used by another of its runs (pid {found}); give each run its '
+                    'own id or leave --domain-id out')
         if port_in_use(domain_id):
             found.close()
             raise ConfigurationError(f'domain id {domain_id} is in use on this host (its '
