@@ -305,3 +305,68 @@ def test_a_foreign_node_that_joins_after_the_lease_is_refused_before_t_0(tmp_pat
     assert 'reached' not in out
     bag = read_bag(tmp_path / 'bag')                   # closed, with t = 0 only
     assert [stamp for stamp, _ in bag['/clock']] == [0]
+
+
+class SteppedPlant:
+    """A stand-in plant for the gate: whole steps of 1 ms, outputs by name."""
+
+    step_ns = 1_000_000
+
+    def __init__(self):
+        self.t_ns = 0
+
+    def apply(self, topic, message):
+        pass
+
+    def advance(self, steps):
+        self.t_ns += steps * self.step_ns
+
+    def outputs(self, names):
+        return [(name, self.t_ns) for name in names]
+
+    def digest(self):
+        return 'cafe'
+
+
+def gate_with(verdicts, run_nodes=('/apcs/dynamics', '/apcs/acs')):
+    from apcs_common.lockstep import DynamicsConfig, DynamicsGate
+    asked = []
+
+    def admit(own, now):
+        asked.append((tuple(own), now))
+        return next(verdicts)
+    config = DynamicsConfig(inputs=(('acs', 10_000_000),), output_periods={'clock': 10_000_000},
+                            namespace='/apcs', run_nodes=run_nodes)
+    plant = SteppedPlant()
+    return DynamicsGate(plant, config, admit=admit), plant, asked
+
+
+def test_the_gate_leaves_t_0_only_once_its_domain_is_clear():
+    gate, plant, asked = gate_with(iter([(False, ''), (True, '')]))
+    gate.start(0.0)
+    assert asked == []                          # the input of t = 0 is not in: not asked yet
+    gate.command('acs', 0, 'torque', 0.1)
+    assert plant.t_ns == 0 and asked == [(('/apcs/dynamics', '/apcs/acs'), 0.1)]   # waits
+    gate.poll(0.2)
+    assert plant.t_ns == 10_000_000 and len(asked) == 2 and gate.exit_code is None
+    gate.command('acs', 10_000_000, 'torque', 0.3)
+    assert plant.t_ns == 20_000_000 and len(asked) == 2         # asked before t = 0 only
+
+
+def test_a_refusal_stops_the_gate_at_t_0_with_status_2_naming_it():
+    from apcs_common.lockstep import EXIT_REFUSED
+    gate, plant, asked = gate_with(iter([(False, 'foreign participants in ROS domain 5: '
+                                          'node /intruder (...)')]))
+    gate.start(0.0)
+    out = gate.command('acs', 0, 'torque', 0.1)
+    assert gate.exit_code == EXIT_REFUSED == 2 and plant.t_ns == 0
+    assert gate.status == 'stopped: foreign participants in ROS domain 5: node /intruder (...)'
+    assert [item.message for item in out if getattr(item, 'level', '') == 'ERROR'] == [
+        'foreign participants in ROS domain 5: node /intruder (...)']
+
+
+def test_without_run_nodes_the_domain_is_not_looked_at():
+    gate, plant, asked = gate_with(iter([]), run_nodes=())
+    gate.start(0.0)
+    gate.command('acs', 0, 'torque', 0.1)
+    assert plant.t_ns == 10_000_000 and asked == []
