@@ -130,6 +130,32 @@ def test_a_sqlite3_bag_passes_and_its_database_file_alone_too(tmp_path):
     assert check_bag(tmp_path / 'db' / 'db.db3').topics['/x'].count == 40
 
 
+@pytest.mark.parametrize('compression', ['LZ4', 'ZSTD', 'NONE'])
+def test_an_mcap_file_of_the_mcap_librarys_writer_passes_and_a_flipped_bit_in_it_is_found(
+        tmp_path, compression):
+    # another writer (its own chunking, indexes and summary), chunks compressed or not
+    from mcap.writer import CompressionType
+    from mcap.writer import Writer as McapWriter
+    store = get_typestore(Stores.ROS2_JAZZY)
+    path = tmp_path / 'other.mcap'
+    with open(path, 'wb') as stream:
+        writer = McapWriter(stream, compression=CompressionType[compression], chunk_size=400)
+        writer.start(profile='ros2', library='test')
+        schema = writer.register_schema('std_msgs/msg/String', 'ros2msg', b'string data')
+        channel = writer.register_channel('/s', 'cdr', schema)
+        for k in range(60):
+            data = bytes(store.serialize_cdr(store.types['std_msgs/msg/String'](data=f'm{k}'),
+                                             'std_msgs/msg/String'))
+            writer.add_message(channel, log_time=k * 10**7, data=data, publish_time=k * 10**7)
+        writer.finish()
+    checked = check_bag(path)
+    assert (checked.topics['/s'].count, checked.start_ns, checked.end_ns) == (60, 0, 59 * 10**7)
+    (offset, chunk), *_ = chunks_of(path)
+    flip(path, offset + 9 + 40 + len(chunk.compression) + len(chunk.data) // 2)
+    with pytest.raises(BagError, match='chunk 1 '):
+        check_bag(path)
+
+
 def test_sealing_twice_changes_nothing(tmp_path):
     small_bag(tmp_path / 'b')
     mcap = tmp_path / 'b' / 'b.mcap'
