@@ -68,8 +68,9 @@ class AdcsCore(TickCore):
 
     def __init__(self, params, name: str | None = None, namespace: str = '/'):
         super().__init__(name, namespace)
-        self.params = AdcsParams.from_mapping(_declare(params, DEFAULTS, DESCRIPTIONS, UNITS, RULES),
-                                              where=f'{self.name} parameters')
+        self.params = AdcsParams.from_mapping(
+            _declare(params, DEFAULTS, DESCRIPTIONS, UNITS, RULES),
+            where=f'{self.name} parameters')
         self.controller = AdcsController(self.params)
         self.tick_on(self.params.period, {
             RF: (VECTOR3, beam_xy, None), APM: (JOINT_STATE, apm_angles, (math.nan, math.nan)),
