@@ -118,6 +118,9 @@ def main() -> int:
         indices = list(range(args.hops)) if args.role == 'all' else [int(args.role)]
         run(indices, args.hops, args.seconds, args.qos)
         return 0
+    from apcs_common.lease import lease
+    held = lease()                     # a domain of its own on this host, for its life
+    os.environ['ROS_DOMAIN_ID'] = str(held.domain_id)     # its role processes inherit it
     rate = measure(args.hops, args.seconds, args.compose, args.qos)
     print(f'{args.hops}-hop ring, {"one process" if args.compose else "one process per node"}, '
           f'{args.qos} QoS: {rate:,.0f} cycles/s')
