@@ -27,7 +27,9 @@ from collections.abc import Callable, Collection, Iterable, Mapping
 from dataclasses import dataclass, field
 
 UNKNOWN_NAME = '_NODE_NAME_UNKNOWN_'     # rmw's node name of an endpoint that has no node
-NAMELESS_GRACE_S = 2.0                   # [s] wall: a participant's node names may lag
+# [s] wall: a participant's node names follow its endpoints, by seconds on a loaded machine;
+# the run's own are waited for only until they come, a foreign one is refused after it
+NAMELESS_GRACE_S = 10.0
 SHOWN = 3                                # foreign names named in the one line
 
 
