@@ -490,7 +490,7 @@ def test_a_node_line_without_its_quoted_comment_is_reported(tmp_path):
 
 
 def test_a_missing_file_is_an_fe_data_error(tmp_path):
-    with pytest.raises(FEDataError, match='cannot read 42 flex file'):
+    with pytest.raises(FEDataError, match=r'no such file \(expected a 42 flex file\)'):
         read_flex42(tmp_path / 'nope.txt')
 
 

@@ -551,8 +551,17 @@ def test_a_boom_import_writes_the_tip_shapes_of_the_drive_centre(beam_run, tmp_p
 
 
 def _fails(args, capsys):
-    code = cli.main(args)
-    err = capsys.readouterr().err
+    """The error line of a refused command: one line, or argparse's usage and then one line
+    (a bad argument value), status 2, no traceback."""
+    try:
+        code = cli.main(args)
+    except SystemExit as exc:                     # argparse: usage, then the error line
+        code = exc.code
+        err = capsys.readouterr().err
+        assert err.startswith('usage:'), err
+        err = err.strip().splitlines()[-1] + '\n'
+    else:
+        err = capsys.readouterr().err
     assert code == 2, err
     assert 'Traceback' not in err and err.count('\n') == 1, err
     return err
@@ -609,7 +618,7 @@ def test_bad_nastran_input_is_refused_naming_file_and_value(beam_run, tmp_path, 
     assert "--interface '1;2'" in err
     err = _fails(['import-nastran', deck, op2, '--interface', '1', '--damping', '1.5',
                   *common], capsys)
-    assert '--damping 1.5' in err
+    assert "argument --damping: '1.5': expected a number in [0, 1)" in err
 
 
 def plate_mgg(tmp_path):
@@ -624,6 +633,6 @@ def test_the_entry_point_prints_one_line_and_no_traceback(beam_run, tmp_path):
                            str(tmp_path / 'missing.op2'), '--interface', '1', '--origin', '0',
                            '0', '0', '--name', 'b'], capture_output=True, text=True,
                           timeout=120, check=False)
-    assert done.returncode == 2
-    assert done.stderr.strip().count('\n') == 0 and 'Traceback' not in done.stderr
-    assert 'missing.op2: no such file' in done.stderr
+    assert done.returncode == 2 and 'Traceback' not in done.stderr
+    assert done.stderr.startswith('usage:'), done.stderr   # argparse: usage, one error line
+    assert done.stderr.strip().splitlines()[-1].endswith('missing.op2: no such file')

@@ -7,6 +7,7 @@ missing, truncated or garbled block; none returns a partial result.
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import NamedTuple
@@ -14,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import SolverError
+from .textfile import read_text
 
 # ---------------------------------------------------------------------------------------
 # records
@@ -60,13 +62,16 @@ class FrdResults(NamedTuple):
 def _number(text: str, where: str, what: str) -> float:
     token = text.strip()
     try:
-        return float(token)
+        value = float(token)
     except ValueError:
         # Fortran drops the E of three-digit exponents: 0.1234567-100
         match = re.fullmatch(r'([-+]?\d*\.\d*)([-+]\d{3})', token)
-        if match:
-            return float(f'{match.group(1)}E{match.group(2)}')
-    raise SolverError(f'{where}: {what}: {token!r} is not a number')
+        if not match:
+            raise SolverError(f'{where}: {what}: {token!r} is not a number') from None
+        value = float(f'{match.group(1)}E{match.group(2)}')
+    if not math.isfinite(value):
+        raise SolverError(f'{where}: {what}: {token!r} is not a finite number')
+    return value
 
 
 _DAT_EIGEN = 'E I G E N V A L U E   O U T P U T'
@@ -137,10 +142,7 @@ def read_dat(path: Path) -> DatResults:
     Raises SolverError naming the file and line for a missing, truncated or garbled block.
     """
     path = Path(path)
-    try:
-        lines = path.read_text(errors='replace').splitlines()
-    except OSError as exc:
-        raise SolverError(f'{path}: cannot read ccx .dat file ({exc})') from exc
+    lines = read_text(path, 'ccx .dat file', SolverError, utf8=False).splitlines()
     starts = {title: [k for k, line in enumerate(lines) if line.strip() == title]
               for title in (_DAT_EIGEN, _DAT_PARTICIPATION, _DAT_EFFECTIVE, _DAT_TOTAL)}
     if not starts[_DAT_EIGEN]:
@@ -238,10 +240,7 @@ def read_frd(path: Path) -> FrdResults:
     end record, a block cut short, a node without coordinates, a field that is no number).
     """
     path = Path(path)
-    try:
-        lines = path.read_text(errors='replace').splitlines()
-    except OSError as exc:
-        raise SolverError(f'{path}: cannot read ccx .frd file ({exc})') from exc
+    lines = read_text(path, 'ccx .frd file', SolverError, utf8=False).splitlines()
     node_ids: list[int] = []
     coords: list[list[float]] = []
     modes: list[int] = []
@@ -386,10 +385,7 @@ def read_point_masses(deck: Path) -> list[tuple[int, np.ndarray, float]]:
     cannot follow (*INCLUDE), a MASS element without *MASS or on a node without coordinates.
     """
     deck = Path(deck)
-    try:
-        lines = deck.read_text(errors='replace').splitlines()
-    except OSError as exc:
-        raise SolverError(f'{deck}: cannot read ccx deck ({exc})') from exc
+    lines = read_text(deck, 'ccx deck', SolverError, utf8=False).splitlines()
     nodes: dict[int, np.ndarray] = {}
     mass_elements: dict[int, int] = {}
     sets: dict[str, list[int]] = {}
@@ -411,7 +407,8 @@ def read_point_masses(deck: Path) -> list[tuple[int, np.ndarray, float]]:
         fields = [f.strip() for f in line.split(',') if f.strip()]
         if mode == '*NODE':
             try:
-                nodes[int(fields[0])] = np.array([float(x) for x in fields[1:4]] +
+                nodes[int(fields[0])] = np.array([_number(x, where, '*NODE coordinate')
+                                                  for x in fields[1:4]] +
                                                  [0.0] * (4 - len(fields)))
             except (ValueError, IndexError) as exc:
                 raise SolverError(f'{where}: *NODE line {line!r}, expected id, x, y, z') \

@@ -73,10 +73,18 @@ def _load_matrix(path: Path):
 
     from .errors import ParameterError
     try:
-        return np.load(path, allow_pickle=False)
+        matrix = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError) as exc:
         raise ParameterError(f'--node-mass-matrix {path}: cannot read a .npy array ({exc})') \
             from None
+    if not isinstance(matrix, np.ndarray) or matrix.ndim != 2 or \
+            matrix.shape[0] != matrix.shape[1] or matrix.dtype.kind not in 'fiu':
+        raise ParameterError(f'--node-mass-matrix {path}: expected a square matrix of numbers, '
+                             f'got {getattr(matrix, "dtype", type(matrix))} of shape '
+                             f'{getattr(matrix, "shape", "?")}')
+    if not np.all(np.isfinite(matrix)):
+        raise ParameterError(f'--node-mass-matrix {path}: holds NaN or inf values')
+    return matrix
 
 
 def appendage_yaml(modal_set, kind: str, origin_B, dcm_BA, source: str) -> str:

@@ -35,6 +35,7 @@ from apcs_dynamics.modal import (ModalMomenta, coupling_coefficients, modal_mome
 
 from .errors import FEDataError
 from .modalset import ModalSet
+from .textfile import read_text
 
 _INT = re.compile(r'[+-]?\d+\Z')
 _FLOAT = re.compile(r'[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\Z')   # what C's %lf takes, finite
@@ -361,6 +362,16 @@ def _check_matrices(reader: _Reader, lines: dict, entries: dict, mass, stiff, da
                            f'eigenvalue ({smallest:.3e}): an imaginary modal frequency')
 
 
+def _check_not_cut(text: str, path: Path) -> None:
+    """A file whose last line has neither its newline nor the comment 42's fscanf reads
+    after the numbers was cut in that line (the numbers on it may be cut too)."""
+    last = text.rstrip('\n').rpartition('\n')[2]
+    if not text.endswith('\n') and '!' not in last and last.strip():
+        number = text.count('\n') + 1
+        raise FEDataError(f'{path}:{number}: the file ends inside this line (no newline, no '
+                          f'comment after its values: {last.strip()[:60]!r}): truncated file?')
+
+
 def read_flex42(path, node_count: int | None = None,
                 joint_count: int | None = None) -> Flex42Model:
     """Read a 42 Flex file (either format: with or without "Analysis Node Locations").
@@ -377,10 +388,8 @@ def read_flex42(path, node_count: int | None = None,
             non-positive modal mass, negative stiffness, damping ratio outside [0, 1).
     """
     path = Path(path)
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as error:
-        raise FEDataError(f'{path}: cannot read 42 flex file ({error})') from None
+    text = read_text(path, '42 flex file')
+    _check_not_cut(text, path)
     reader = _Reader(text, str(path))
     reader.header('<<< Flexible Body Inputs for 42 >>>')
     _, description = reader.text('the description line')
@@ -453,10 +462,7 @@ def read_nodes42(path) -> Nodes42:
     """Read a 42 Node file: header, description, node count, header, then one line per node
     ``x y z "comment"`` [m, B frame, from B's origin]."""
     path = Path(path)
-    try:
-        reader = _Reader(path.read_text(), str(path))
-    except (OSError, UnicodeDecodeError) as error:
-        raise FEDataError(f'{path}: cannot read 42 node file ({error})') from None
+    reader = _Reader(read_text(path, '42 node file'), str(path))
     reader.header('<<< Body Node Inputs for 42 >>>')
     _, description = reader.text('the description line')
     _, count = reader.count('number of nodes')

@@ -128,9 +128,13 @@ def read_deck(path: Path):
     path = Path(path)
     if not path.is_file():
         raise FEDataError(f'{path}: no such file (expected a NASTRAN bulk data deck)')
+    bulk = _has_bulk_header(path)
+    if bulk and not _ends_with_enddata(path):
+        raise FEDataError(f'{path}: no ENDDATA after BEGIN BULK: the deck is cut short '
+                          '(truncated file?)')
     model = BDF(log=_logger())
     try:
-        model.read_bdf(str(path), xref=True, punch=not _has_bulk_header(path))
+        model.read_bdf(str(path), xref=True, punch=not bulk)
     except Exception as exc:   # pyNastran raises many kinds: one message names file and cause
         raise FEDataError(f'{path}: pyNastran cannot read the deck: {type(exc).__name__}: '
                           f'{_first_line(exc)}') from None
@@ -142,6 +146,14 @@ def read_deck(path: Path):
 def _has_bulk_header(path: Path) -> bool:
     with open(path, errors='replace') as handle:
         return any(line.upper().startswith('BEGIN') for line in handle)
+
+
+def _ends_with_enddata(path: Path) -> bool:
+    """Whether the last card of the deck is ENDDATA (comments and blank lines after it)."""
+    with open(path, errors='replace') as handle:
+        cards = [line.strip().upper() for line in handle
+                 if line.strip() and not line.lstrip().startswith('$')]
+    return bool(cards) and cards[-1].startswith('ENDDATA')
 
 
 def _first_line(exc: BaseException) -> str:
@@ -220,6 +232,9 @@ def grid_geometry(model, where: str):
     for i, nid in enumerate(ids):
         grid = model.nodes[int(nid)]
         positions[i] = grid.get_position()
+        if not np.all(np.isfinite(positions[i])):
+            raise FEDataError(f'{where}: GRID {nid} at {positions[i].tolist()}: expected finite '
+                              'coordinates')
         cd = int(grid.cd)
         if cd == 0:
             axes[i] = np.eye(3)
