@@ -156,6 +156,38 @@ def test_an_mcap_file_of_the_mcap_librarys_writer_passes_and_a_flipped_bit_in_it
         check_bag(path)
 
 
+def test_a_damaged_message_of_a_bag_without_crcs_reads_or_is_one_bag_error_naming_it(tmp_path):
+    # no CRC can find a flipped bit in such a bag: decoding must then fail cleanly
+    from apcs_bags.bag import read_messages
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = store.types
+    payloads = []
+    with Writer(tmp_path / 'plain', version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        connection = writer.add_connection('/v', 'geometry_msgs/msg/Vector3Stamped',
+                                           typestore=store)
+        for k in range(3):
+            msg = types['geometry_msgs/msg/Vector3Stamped'](
+                header=types['std_msgs/msg/Header'](
+                    stamp=types['builtin_interfaces/msg/Time'](sec=k, nanosec=0), frame_id='beam'),
+                vector=types['geometry_msgs/msg/Vector3'](x=1.0, y=2.0, z=3.0))
+            payloads.append(bytes(store.serialize_cdr(msg, 'geometry_msgs/msg/Vector3Stamped')))
+            writer.write(connection, k, payloads[-1])
+    mcap = tmp_path / 'plain' / 'plain.mcap'
+    data = mcap.read_bytes()
+    at = data.index(payloads[1])
+    refused = []
+    for k in range(len(payloads[1])):
+        for bit in (0, 7):
+            mcap.write_bytes(data[:at + k] + bytes([data[at + k] ^ (1 << bit)])
+                             + data[at + k + 1:])
+            try:
+                assert len(list(read_messages(mcap))) == 3
+            except BagError as exc:
+                refused.append(str(exc))
+    assert refused and all('/v message at t ' in text and 'does not decode' in text
+                           and '\n' not in text for text in refused)
+
+
 def test_sealing_twice_changes_nothing(tmp_path):
     small_bag(tmp_path / 'b')
     mcap = tmp_path / 'b' / 'b.mcap'

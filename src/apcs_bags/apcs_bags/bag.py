@@ -8,6 +8,7 @@ from pathlib import Path
 
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer
+from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, get_typestore
 
 from apcs_common.wire import leading_stamp
@@ -99,7 +100,7 @@ def read_messages(path: str | Path | CheckedBag, topics: list[str] | None = None
     for connection, timestamp, data in _raw(bag, topics):
         try:
             message = TYPESTORE.deserialize_cdr(data, connection.msgtype)
-        except (struct.error, IndexError, ValueError, UnicodeDecodeError) as exc:
+        except (SerdeError, struct.error, IndexError, ValueError, UnicodeDecodeError) as exc:
             raise BagError(f'{bag.path}: the {connection.topic} message at t '
                            f'{timestamp * 1e-9:.3f} s does not decode as '
                            f'{connection.msgtype} ({exc}): damaged') from None
