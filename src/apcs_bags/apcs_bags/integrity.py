@@ -71,6 +71,11 @@ class Damage(Exception):
         self.text, self.salvage = text, salvage
 
 
+class Cut(Damage):
+    """A record that runs past the end of its file or chunk (cut short, or its length
+    damaged)."""
+
+
 class Topic(NamedTuple):
     name: str
     msgtype: str
@@ -151,18 +156,18 @@ def records(data, offset: int, end: int, where: str = ''):
     """(opcode, offset, content start, content end) of each record of ``data[offset:end]``.
 
     Raises:
-        Damage: a record that runs past ``end`` (``salvage`` left to the caller).
+        Cut: a record that runs past ``end`` (``salvage`` left to the caller).
     """
     while offset < end:
         if end - offset < 9:
-            raise Damage(f'{where}{end - offset} bytes at byte {offset} are too few for a '
+            raise Cut(f'{where}{end - offset} bytes at byte {offset} are too few for a '
                          'record (cut short?)')
         opcode = data[offset]
         (length,) = struct.unpack_from('<Q', data, offset + 1)
         stop = offset + 9 + length
         if stop > end:
             name = RECORD_NAMES.get(opcode, f'opcode 0x{opcode:02x}')
-            raise Damage(f'{where}the {name} record at byte {offset} says {length} bytes, '
+            raise Cut(f'{where}the {name} record at byte {offset} says {length} bytes, '
                          f'{end - offset - 9} are left (cut short, or its length damaged)')
         yield opcode, offset, offset + 9, stop
         offset = stop
@@ -225,6 +230,20 @@ def _decompress(payload: bytes, compression: str, name: str) -> bytes:
     raise Damage(f'{name}: unknown compression {compression!r} (expected none, lz4 or zstd)')
 
 
+@dataclass
+class _ChunkSeen:
+    """A chunk of the data section as read: its messages' (log time, offset) and counts per
+    channel, and the offsets of the message index records after it."""
+
+    chunk: Chunk
+    index: dict[int, list[tuple[int, int]]]
+    counts: dict[int, int]
+    index_offsets: dict[int, int] = field(default_factory=dict)
+
+
+OTHER_CHUNKS = 'writes a new bag of the other chunks (this one\'s messages are lost)'
+
+
 class _Mcap:
     """The parse of one MCAP file (``data``: its bytes, or a map of them)."""
 
@@ -235,14 +254,14 @@ class _Mcap:
         self.counts: Counter = Counter()
         self.start_ns: int | None = None
         self.end_ns: int | None = None
-        self.chunks: list[tuple[Chunk, dict[int, list[tuple[int, int]]], dict[int, int], int]] = []
+        self.chunks: list[_ChunkSeen] = []
 
     # what salvage says for a fault in the data section
     def _recovers(self) -> str | None:
         count = len(self.chunks)
         if not count:
             return None
-        last = self.chunks[-1][0]
+        last = self.chunks[-1].chunk
         return (f'recovers the {count} complete chunk{"s" if count > 1 else ""} before it '
                 f'(t up to {seconds(last.end_ns)} s)')
 
@@ -288,7 +307,7 @@ class _Mcap:
                     try:
                         chunk = parse_chunk(data, chunk_number, at, start, end)
                     except Damage as damage:
-                        raise Damage(damage.text, self._recovers_others()) from None
+                        raise Damage(damage.text, OTHER_CHUNKS) from None
                     self._chunk(chunk)
                 elif opcode == MESSAGE_INDEX:
                     self._message_index(at, start, end)
@@ -310,16 +329,11 @@ class _Mcap:
                                  'writes a new bag from its chunks')
                 elif opcode == HEADER:
                     raise Damage(f'a second header at byte {at}', self._recovers())
-        except Damage as damage:
-            if damage.salvage is None and 'cut short' in damage.text:
-                raise Damage(damage.text, self._recovers()) from None
-            raise
+        except Cut as cut:
+            raise Damage(cut.text, self._recovers()) from None
         raise Damage(f'the file ends after {len(self.chunks)} chunks without its data end, '
                      'summary and footer (cut short: a recorder killed before it closed the '
                      'bag?)', self._recovers())
-
-    def _recovers_others(self) -> str:
-        return 'writes a new bag of the other chunks (this one\'s messages are lost)'
 
     def _record(self, opcode: int, data, at: int, start: int, end: int,
                 chunk: Chunk | None, index: dict | None) -> None:
@@ -389,24 +403,24 @@ class _Mcap:
                     raise Damage(f'{name}: a chunk inside a chunk')
                 self._record(opcode, raw, at, start, end, chunk, index)
         except Damage as damage:
-            raise Damage(damage.text, self._recovers_others()) from None
+            raise Damage(damage.text, OTHER_CHUNKS) from None
         if self.start_ns is not None and (self.start_ns, self.end_ns) != (chunk.start_ns,
                                                                            chunk.end_ns):
-            raise Damage(f'{name}: its header says t {seconds(chunk.start_ns)}-'
-                         f'{seconds(chunk.end_ns)} s, its messages are at '
-                         f'{seconds(self.start_ns)}-{seconds(self.end_ns)} s',
+            raise Damage(f'{name}: its header says t {chunk.start_ns}-{chunk.end_ns} ns, its '
+                         f'messages are at {self.start_ns}-{self.end_ns} ns',
                          'writes a new bag from its messages')
         counts = {k: v - before.get(k, 0) for k, v in self.counts.items() if v - before.get(k, 0)}
         self.start_ns = _min(first, self.start_ns)
         self.end_ns = _max(last, self.end_ns)
-        self.chunks.append((chunk, dict(index), counts, 0))
+        self.chunks.append(_ChunkSeen(chunk, dict(index), counts))
 
     def _message_index(self, at: int, start: int, end: int) -> None:
         data = self.data
         if not self.chunks:
             raise Damage(f'a message index at byte {at} before any chunk',
                          'writes a new bag from its chunks')
-        chunk, index, counts, _ = self.chunks[-1]
+        seen = self.chunks[-1]
+        chunk, index, counts = seen.chunk, seen.index, seen.counts
         name = chunk_name(chunk.number, chunk.start_ns, chunk.end_ns)
         try:
             channel_id, length = struct.unpack_from('<HI', data, start)
@@ -429,10 +443,7 @@ class _Mcap:
                          f'byte {held[k][1]}')
             raise Damage(f'{name}: its message index of channel {channel_id} {wrong}',
                          'writes a new bag from its chunks')
-        offsets = self.chunks[-1][3] or {}
-        offsets = dict(offsets)
-        offsets[channel_id] = at
-        self.chunks[-1] = (chunk, index, counts, offsets)
+        seen.index_offsets[channel_id] = at
 
     def _summary(self, summary_start: int) -> None:
         data, size = self.data, self.size
@@ -524,8 +535,8 @@ class _Mcap:
         if len(indexes) != len(self.chunks):
             raise Damage(f'its summary indexes {len(indexes)} chunks, the data holds '
                          f'{len(self.chunks)}', salvage)
-        for (chunk, _, counts, offsets), index in zip(self.chunks, indexes):
-            offsets = offsets or {}
+        for seen, index in zip(self.chunks, indexes):
+            chunk, counts, offsets = seen.chunk, seen.counts, seen.index_offsets
             end = chunk.offset + chunk.length
             index_length = (max(offsets.values()) - end + self._record_size(max(offsets.values()))
                             if offsets else 0)
@@ -605,8 +616,8 @@ def check_mcap(path: Path) -> Contents:
             raise Damage('the file is empty (0 bytes)')
         with mmap.mmap(stream.fileno(), 0, access=mmap.ACCESS_READ) as mapped:
             view = memoryview(mapped)
+            parse = _Mcap(view, size)
             try:
-                parse = _Mcap(view, size)
                 parse.parse()
             finally:
                 parse.data = None
@@ -705,7 +716,7 @@ def _storage(path: Path, bag: Path, storage: str) -> Contents:
     try:
         info = path.stat()
     except FileNotFoundError:
-        raise BagError(f'{path}: no such file') from None
+        raise BagError(f'{path}: no such file (the bag\'s metadata.yaml lists it)') from None
     except OSError as exc:
         raise BagError(f'{path}: cannot read it: {exc.strerror or exc}') from None
     if stat.S_ISDIR(info.st_mode):
@@ -722,10 +733,8 @@ def _storage(path: Path, bag: Path, storage: str) -> Contents:
 
 def damaged(path: Path, bag: Path, damage: Damage) -> str:
     """The one line of a damaged storage file, with what salvage can do."""
-    if damage.salvage and path.suffix == '.mcap':
-        hint = f'{SALVAGE.format(bag=bag)} {damage.salvage}'
-    elif path.suffix == '.mcap':
-        hint = 'apcs-bag-salvage cannot help'
+    if path.suffix == '.mcap':
+        hint = _salvage_hint(bag, damage)
     else:
         hint = 'apcs-bag-salvage cannot help (it reads MCAP files only)'
     return f'{path}: damaged bag: {damage.text}; {hint}'
@@ -759,7 +768,10 @@ def check_bag(path: str | Path) -> CheckedBag:
     metadata = path / 'metadata.yaml'
     if not metadata.exists():
         raise BagError(_without_metadata(path))
-    info = _metadata(metadata)
+    try:
+        info = _metadata(metadata)
+    except BagError as exc:
+        raise BagError(f'{exc}{_intact_mcap(path)}') from None
     storage = info['storage_identifier']
     files = tuple(path / Path(name).name for name in info['relative_file_paths'])
     contents = [_storage(file, path, storage) for file in files]
@@ -778,16 +790,33 @@ def _without_metadata(path: Path) -> str:
         try:
             check_mcap(store)
         except Damage as damage:
-            return (f'{path}: no metadata.yaml, and {store.name} in it is damaged: {damage.text}; '
-                    f'{SALVAGE.format(bag=path)} {damage.salvage or "cannot help"}'
-                    .replace(' cannot help', '; apcs-bag-salvage cannot help')
-                    .replace('NEW_BAG;', 'NEW_BAG'))
+            return (f'{path}: no metadata.yaml, and {store.name} in it is damaged: '
+                    f'{damage.text}; {_salvage_hint(path, damage)}')
         except OSError as exc:
             return f'{path}: no metadata.yaml, and {store} cannot be read: {exc.strerror}'
         return (f'{path}: not a complete bag: no metadata.yaml (its {store.name} is intact: '
                 f'give the file\'s path, or {SALVAGE.format(bag=path)} writes a complete bag)')
     return (f'{path}: not a complete bag: no metadata.yaml (give the path of {store.name} '
             'itself)')
+
+
+def _salvage_hint(bag: Path, damage: Damage) -> str:
+    if damage.salvage:
+        return f'{SALVAGE.format(bag=bag)} {damage.salvage}'
+    return 'apcs-bag-salvage cannot help'
+
+
+def _intact_mcap(bag: Path) -> str:
+    """The salvage hint for a bag folder whose metadata.yaml is unusable: its one .mcap file
+    intact ('' otherwise)."""
+    stores = sorted(bag.glob('*.mcap'))
+    if len(stores) != 1 or not stores[0].is_file():
+        return ''
+    try:
+        check_mcap(stores[0])
+    except (Damage, OSError):
+        return ''
+    return f'; {SALVAGE.format(bag=bag)} writes a complete bag from {stores[0].name} (intact)'
 
 
 def _metadata(metadata: Path) -> dict:
@@ -873,7 +902,8 @@ def _compare(metadata: Path, info: dict, bag: CheckedBag, files: tuple[Path, ...
     """metadata.yaml against what the files hold: disagreement is an error naming the topic
     and both values (rosbags would skip such a topic's messages without a word)."""
     salvage = (f'; {SALVAGE.format(bag=bag.path)} writes a bag with a true metadata.yaml'
-               if bag.storage == 'mcap' else '')
+               if bag.storage == 'mcap' else '; apcs-bag-salvage cannot help (it reads MCAP '
+               'files only)')
     listed = {e['topic_metadata']['name']: e for e in info['topics_with_message_count']}
     for name, entry in listed.items():
         meta = entry['topic_metadata']
@@ -903,9 +933,9 @@ def _compare(metadata: Path, info: dict, bag: CheckedBag, files: tuple[Path, ...
             said, held = _qos(meta.get('offered_qos_profiles', []), metadata), \
                 _qos(channel.qos, file)
             if said != held:
-                raise BagError(f'{metadata}: topic {channel.topic!r}: offered QoS {said}, '
-                               f'{file.name} says {held}: its messages would be '
-                               f'skipped{salvage}')
+                raise BagError(f'{metadata}: topic {channel.topic!r}: offered QoS '
+                               f'{_qos_difference(said, held, file.name)}: its messages would '
+                               f'be skipped{salvage}')
     for name, entry in listed.items():
         if entry['message_count'] != bag.topics[name].count:
             raise BagError(f'{metadata}: topic {name!r}: message_count '
@@ -914,9 +944,11 @@ def _compare(metadata: Path, info: dict, bag: CheckedBag, files: tuple[Path, ...
     if info['message_count'] != bag.message_count:
         raise BagError(f'{metadata}: message_count {info["message_count"]}, the files hold '
                        f'{bag.message_count}{salvage}')
-    for entry in info.get('files') or []:
-        if not isinstance(entry, dict) or not isinstance(entry.get('message_count'), int):
-            raise BagError(f'{metadata}: files: {_short(entry)} has no integer message_count')
+    for k, entry in enumerate(info.get('files') or []):
+        count = entry.get('message_count') if isinstance(entry, dict) else None
+        if not isinstance(count, int) or isinstance(count, bool):
+            raise BagError(f'{metadata}: files[{k}].message_count: {_short(count)} is not an '
+                           f'integer{salvage}')
         name = Path(str(entry.get('path', ''))).name
         if name not in [f.name for f in files]:
             raise BagError(f'{metadata}: files: {name!r} is not in relative_file_paths')
@@ -938,6 +970,19 @@ def _compare(metadata: Path, info: dict, bag: CheckedBag, files: tuple[Path, ...
             raise BagError(f'{metadata}: starting_time {start} ns and duration {duration} ns, '
                            f'the messages span {bag.start_ns} ns + '
                            f'{bag.end_ns - bag.start_ns} ns{salvage}')
+
+
+def _qos_difference(said: list, held: list, name: str) -> str:
+    """The first field in which two lists of QoS profiles differ, both values."""
+    if len(said) != len(held):
+        return f'{len(said)} profiles, {name} says {len(held)}'
+    for k, (a, b) in enumerate(zip(said, held)):
+        for key in a.__dataclass_fields__ if hasattr(a, '__dataclass_fields__') else a._fields:
+            x, y = getattr(a, key), getattr(b, key)
+            if x != y:
+                show = (lambda v: v.name.lower() if hasattr(v, 'name') else v)
+                return f'{key} {show(x)!r} (profile {k + 1}), {name} says {show(y)!r}'
+    return f'{said}, {name} says {held}'
 
 
 def _qos(value, where: Path) -> list:

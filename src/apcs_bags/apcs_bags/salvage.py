@@ -25,8 +25,8 @@ from typing import NamedTuple
 from apcs_common.cliargs import entry_point, existing_path, new_folder
 
 from .bag import TYPESTORE, BagError, BagWriter
-from .integrity import (CHANNEL, CHUNK, HEADER, MAGIC, MESSAGE, SCHEMA, Damage, parse_chunk,
-                        records)
+from .integrity import (CHANNEL, CHUNK, HEADER, MAGIC, MESSAGE, SCHEMA, Cut, Damage,
+                        parse_chunk, records)
 
 
 class Salvaged(NamedTuple):
@@ -50,7 +50,7 @@ def _complete(data: bytes, offset: int):
     try:
         for opcode, _, start, end in records(data, offset, len(data)):
             yield opcode, start, end
-    except Damage:
+    except Cut:
         return
 
 
