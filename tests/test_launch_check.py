@@ -149,3 +149,34 @@ def test_a_node_without_a_pure_core_is_named_as_not_checked(tmp_path):
     assert 'no pure core (not checked here): mine' in plan.summary()
     with pytest.raises(ConfigurationError, match="'mine'.*no pure core"):
         check(load_system(_system(tmp_path, edit)), engine='inprocess')
+
+
+@pytest.mark.slow
+def test_a_part_without_the_dynamics_ends_when_the_dynamics_has_ended():
+    """``--only`` without the dynamics (the other part of a two-host run, here on one host):
+    it used to run until Ctrl-C; it ends with status 0 once the dynamics' /clock has gone."""
+    import os
+
+    from launching import BIN, domain_id
+    domain = str(domain_id())
+    env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
+    launcher = str(BIN / 'apcs-launch')
+    part = subprocess.Popen([launcher, 'ets6', '--domain-id', domain, '--only',
+                             'sensors,acs,adcs,scenario'], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        dynamics = subprocess.run([launcher, 'ets6', '--domain-id', domain, '--only',
+                                   'dynamics', '--duration', '1'], env=env,
+                                  capture_output=True, text=True, timeout=240)
+        try:
+            output, _ = part.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            part.kill()
+            output = 'still running 60 s after the dynamics ended\n' + part.communicate()[0]
+    finally:
+        if part.poll() is None:
+            part.kill()
+            part.communicate()
+    assert dynamics.returncode == 0, dynamics.stdout[-2000:] + output[-2000:]
+    assert part.returncode == 0, output[-2000:]
+    assert 'the dynamics (run elsewhere) has ended' in output

@@ -24,7 +24,9 @@ naming the first thing that is wrong. It covers:
   (``apcs_common.cliargs.new_folder``).
 
 It starts nothing: no process, no rclpy, no DDS participant, no domain-id lease (the lease is
-taken by the launch itself, at the moment the run starts).
+taken by the launch itself, at the moment the run starts). The functions that make the plan
+(``derive_input_periods``, ``with_recorder``, ``only_nodes``, ...) live here too;
+``launch`` imports them.
 """
 
 from __future__ import annotations
@@ -37,13 +39,13 @@ from pathlib import Path
 from typing import Any
 
 from apcs_common.errors import ConfigurationError
-from apcs_common.lockstep import NS_PER_S
-from apcs_common.params import ros_parameters
+from apcs_common.lockstep import NS_PER_S, seconds_to_ns
+from apcs_common.params import resolve, ros_parameters
 from apcs_common.resources import find_executable
 from apcs_common.rosargs import split
 from apcs_common.rosnames import namespace_problem, node_name_problem, topic_problem
 
-from .system import System
+from .system import NodeSpec, System
 
 ENGINES = ('processes', 'composed', 'inprocess')
 DOMAIN_IDS = (0, 232)
@@ -82,6 +84,165 @@ class Plan:
         return text
 
 
+# -- the plan of a launch: the system as it runs, and the overrides it gets ------------------
+def dynamics_parameters(system: System, extra: dict[str, dict] | None = None) -> dict:
+    """The dynamics' parameters as its node gets them (``apcs_common.params.resolve``: params
+    files, then the system file's ``parameters``, then ``--set``, ``extra``)."""
+    spec = next((spec for spec in system.nodes if spec.name == 'dynamics'), None)
+    if spec is None:
+        return {}
+    return resolve(spec.name, system.namespace, spec.params_files, spec.parameters,
+                   (extra or {}).get('dynamics'))
+
+
+def derive_input_periods(system: System, extra: dict[str, dict]) -> dict[str, dict]:
+    """One statement of each period: the dynamics' ``input_periods`` from the period at which
+    each input's publisher in the system publishes it (its pure core, built from its own
+    parameters), added to ``extra``. A period the system states (params file, ``parameters``
+    or ``--set``) that disagrees with its publisher is refused; an input whose publisher has
+    no pure core (a user's own node) or runs elsewhere keeps the stated or default period.
+
+    Raises:
+        ConfigurationError: a disagreement, naming the topic, both periods and the publisher.
+    """
+    from apcs_dynamics.core import DEFAULT_INPUTS
+
+    from .engine import absolute, build_core, core_path
+    if not any(spec.name == 'dynamics' for spec in system.nodes):
+        return extra
+    values = dynamics_parameters(system, extra)
+    topics = values.get('input_topics', list(DEFAULT_INPUTS))
+    stated = values.get('input_periods') or None        # empty: each topic's default
+    if (isinstance(topics, str) or not isinstance(topics, (list, tuple))
+            or (stated is not None and (not isinstance(stated, (list, tuple))
+                                        or len(stated) != len(topics)))):
+        return extra          # malformed: the dynamics refuses it, naming it
+    publishers: dict[str, tuple[str, int]] = {}
+    for spec in system.nodes:
+        if spec.name == 'dynamics' or core_path(spec) is None:
+            continue
+        try:
+            core = build_core(system, spec, extra.get(spec.name), check_unknown=False)
+        except ConfigurationError:
+            # its core cannot be built here (a node run elsewhere, or a parameter its own
+            # node will refuse, naming it): its period is not known, the stated one stands
+            continue
+        for topic, period in core.output_periods.items():
+            publishers[absolute(topic, system.namespace)] = (spec.name, period)
+    periods = []
+    for i, topic in enumerate(topics):
+        known = publishers.get(absolute(str(topic), system.namespace))
+        given = stated[i] if stated is not None else None
+        if known is None:
+            periods.append(given if given is not None
+                           else DEFAULT_INPUTS.get(topic, (0.01, 0))[0])
+            continue
+        node, period = known
+        if given is not None:
+            try:
+                agrees = seconds_to_ns(float(given)) == period
+            except (TypeError, ValueError):
+                return extra      # not a time: the dynamics refuses it, naming it
+            if not agrees:
+                raise ConfigurationError(
+                    f"{system.path}: the dynamics' input_periods gives {topic} a period of "
+                    f'{given} s, but {node} publishes it every {period * 1e-9:g} s (its own '
+                    'parameters); leave input_periods out (apcs-launch derives it) or make '
+                    'the two agree')
+        periods.append(period * 1e-9)
+    extra = {name: dict(values) for name, values in extra.items()}
+    extra.setdefault('dynamics', {})['input_periods'] = [float(p) for p in periods]
+    return extra
+
+
+def headerless_every(system: System, extra: dict[str, dict] | None = None) -> int:
+    """truth.modes_period / clock_period: a recording pairs truth/modes (no header) with the
+    /clock published with it, which needs a whole multiple.
+
+    Raises:
+        ConfigurationError: naming the two periods.
+    """
+    dynamics = dynamics_parameters(system, extra)
+    try:
+        ratio = float(dynamics.get('truth.modes_period', 0.01)) / float(
+            dynamics.get('clock_period', 0.01))
+    except (TypeError, ValueError, ZeroDivisionError) as exc:
+        raise ConfigurationError(f'dynamics truth.modes_period / clock_period: {exc}') from None
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ConfigurationError(f'truth.modes_period / clock_period = {ratio:g}: the recorder '
+                                 'pairs truth/modes with /clock and needs a whole multiple')
+    return int(round(ratio))
+
+
+def recorded_streams(system: System, extra: dict[str, dict] | None = None) -> dict[str, float]:
+    """The lock-step streams a recording of the system must hold to its end: every topic the
+    recorder records that a node's pure core publishes (its own parameters), absolute name ->
+    period [s]. A node without a pure core, or whose core cannot be built here, adds none (its
+    topics are recorded, not waited for)."""
+    from apcs_bags.topics import CONTRACT_TOPICS
+
+    from .engine import absolute, build_core, core_path
+    recorded = {absolute(topic, system.namespace) for topic in CONTRACT_TOPICS}
+    streams = {}
+    for spec in system.nodes:
+        if core_path(spec) is None:
+            continue
+        try:
+            core = build_core(system, spec, (extra or {}).get(spec.name), check_unknown=False)
+        except ConfigurationError:
+            continue          # its own node refuses it, naming it
+        for topic, period in core.output_periods.items():
+            name = absolute(topic, system.namespace)
+            if name in recorded:
+                streams[name] = period * 1e-9
+    return streams
+
+
+def with_recorder(system: System, output: Path, storage: str,
+                  extra: dict[str, dict] | None = None) -> System:
+    """The system with a recorder node writing to ``output`` (``extra``: the ``--set``
+    values, which the recorder's pairing of truth/modes with /clock takes into account); its
+    progress covers every stream of ``recorded_streams`` (docs/LOCKSTEP.md section 6)."""
+    streams = recorded_streams(system, extra)
+    recorder = NodeSpec('recorder', 'apcs-record', 'apcs_bags.ros.recorder_node:RecorderNode',
+                        (), {'output': str(output), 'storage': storage,
+                             'headerless_every': headerless_every(system, extra),
+                             **({'expected_topics': list(streams),
+                                 'expected_periods': list(streams.values())} if streams else {})},
+                        package='apcs_bags')
+    nodes = []
+    for spec in system.nodes:
+        if spec.name == 'dynamics':   # the run does not start before the recorder listens
+            spec = dataclasses.replace(spec, parameters={
+                **spec.parameters, 'wait_for_nodes': ['recorder'],
+                'progress_topics': ['recorder/progress']})
+        nodes.append(spec)
+    return dataclasses.replace(system, nodes=(recorder, *nodes))
+
+
+def only_nodes(system: System, names: list[str]) -> System:
+    """The system reduced to the named nodes (the recorder, if added, stays)."""
+    for name in names:
+        system.node(name)
+    keep = tuple(spec for spec in system.nodes if spec.name in names or spec.name == 'recorder')
+    containers = {label: tuple(n for n in members if n in names)
+                  for label, members in system.containers.items()}
+    kept = {spec.name for spec in keep}
+    elsewhere = tuple(spec.name for spec in system.nodes if spec.name not in kept)
+    return dataclasses.replace(system, nodes=keep,
+                               containers={k: v for k, v in containers.items() if v},
+                               elsewhere=system.elsewhere + elsewhere)
+
+
+def containers_of(system: System, compose: bool) -> dict[str, tuple[str, ...]]:
+    """Container label -> composed node names (all nodes in one with ``compose``)."""
+    if compose:
+        return {'container': tuple(spec.name for spec in system.nodes)}
+    return dict(system.containers)
+
+
+
+# -- the check ------------------------------------------------------------------------------
 def check(system: System, *, engine: str = 'processes', compose: bool = False,
           duration: float | str | None = None, domain_id: int | None = None,
           realtime: bool = False, record: str | Path | None = None, storage: str = 'mcap',
@@ -95,7 +256,6 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
         ConfigurationError: one line, naming the value and what was expected.
     """
     from .engine import build_core, core_path
-    from .launch import derive_input_periods, only as only_nodes, with_recorder
 
     if compose and engine != 'composed':
         raise ConfigurationError(f'--compose and --engine {engine}: choose one transport')
@@ -146,7 +306,6 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
     if record_path is not None and engine != 'inprocess':
         run = with_recorder(run, record_path, storage, extra)
     elif record_path is not None:
-        from .launch import headerless_every
         headerless_every(system, extra)
     if kept is not None:
         run = only_nodes(run, kept)
@@ -250,7 +409,6 @@ def _check_names(system: System) -> None:
 def _check_programs(system: System, engine: str) -> None:
     """What starts each node exists: its executable (a process of its own), or its
     component's module (composed); found, not imported or run."""
-    from .launch import containers_of
     if engine == 'inprocess':
         return
     composed = {name for members in containers_of(system, engine == 'composed').values()

@@ -11,8 +11,12 @@ Transports (``--engine``; all give the same run, byte for byte, docs/LOCKSTEP.md
 - ``inprocess``: the nodes' pure cores in one Python loop, no rclpy, no DDS
   (``engine.py``); a node without a pure core is refused, naming it.
 
-Before anything starts, the dynamics' input periods are derived from the publishers' own
-parameters (a system that states them and disagrees is refused). Over DDS:
+Before anything starts, every launch runs the one check of the run (``check.py``, also
+``--check`` alone: the system file, parameters, ROS names, the timing grid, the run's limits)
+and runs the plan it returns: the dynamics' input periods derived from the publishers' own
+parameters, the recorder added (``--record``), the nodes of ``--only``. A part of a system
+without the dynamics (``--only``) ends when the dynamics, run by another launch, has ended
+(``ros/watch.py``). Over DDS:
 
 - every process gets the project's DDS environment (loopback-only profile unless
   APCS_DDS_PROFILE names another) and one ROS_DOMAIN_ID, chosen per run unless given;
@@ -28,7 +32,6 @@ parameters (a system that states them and disagrees is refused). Over DDS:
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import os
 import signal
@@ -40,17 +43,20 @@ from pathlib import Path
 
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
 from apcs_common.errors import ApcsError, ConfigurationError
-from apcs_common.lockstep import seconds_to_ns
-from apcs_common.params import resolve
 from apcs_common.resources import find_executable, system_file
 
-from .system import NodeSpec, System, load_system
+# the plan of a run (``check.py``, which every launch runs first), also imported from here
+from .check import (ENGINES, containers_of, derive_input_periods,  # noqa: F401
+                    dynamics_parameters, headerless_every, only_nodes as only,
+                    recorded_streams, with_recorder)
+from .system import System, load_system
 
 GRACE_S = 5.0
 DRAIN_S = 1.0        # the recorder's time to write what is still in flight
 EXIT_NODE_FAILED = 1
 EXIT_CONFIGURATION = 2
-ENGINES = ('processes', 'composed', 'inprocess')
+WATCH = 'end-watch'   # a part without the dynamics: ends when it has (ros/watch.py)
+READY = 'watching /clock'     # the watcher's line once it watches
 
 
 class _RunOver(Exception):
@@ -60,9 +66,12 @@ class _RunOver(Exception):
 class Process:
     """One child process and the thread that forwards its output."""
 
-    def __init__(self, label: str, command: list[str], env: dict[str, str], fatal: threading.Event):
+    def __init__(self, label: str, command: list[str], env: dict[str, str], fatal: threading.Event,
+                 ready_line: str | None = None):
         self.label = label
         self.fatal_reason: str | None = None
+        self.ready = threading.Event()   # set at the line ``ready_line``
+        self.ready_line = ready_line
         self.last_error = ''           # the text of its last [ERROR] line
         self.popen = subprocess.Popen(command, env=env, stdout=subprocess.PIPE,
                                       stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
@@ -74,6 +83,8 @@ class Process:
     def _forward(self) -> None:
         for line in self.popen.stdout:
             line = line.rstrip('\n')
+            if line == self.ready_line:
+                self.ready.set()
             if is_xmlparser_error(line):
                 self.fatal_reason = ('Fast DDS could not parse its XML profile and would fall '
                                      'back to its defaults (multicast on every interface)')
@@ -91,155 +102,6 @@ class Process:
 
     def join_output(self) -> None:
         self._thread.join(timeout=2.0)
-
-
-def dynamics_parameters(system: System, extra: dict[str, dict] | None = None) -> dict:
-    """The dynamics' parameters as its node gets them (``apcs_common.params.resolve``: params
-    files, then the system file's ``parameters``, then ``--set``, ``extra``)."""
-    spec = next((spec for spec in system.nodes if spec.name == 'dynamics'), None)
-    if spec is None:
-        return {}
-    return resolve(spec.name, system.namespace, spec.params_files, spec.parameters,
-                   (extra or {}).get('dynamics'))
-
-
-def derive_input_periods(system: System, extra: dict[str, dict]) -> dict[str, dict]:
-    """One statement of each period: the dynamics' ``input_periods`` from the period at which
-    each input's publisher in the system publishes it (its pure core, built from its own
-    parameters), added to ``extra``. A period the system states (params file, ``parameters``
-    or ``--set``) that disagrees with its publisher is refused; an input whose publisher has
-    no pure core (a user's own node) or runs elsewhere keeps the stated or default period.
-
-    Raises:
-        ConfigurationError: a disagreement, naming the topic, both periods and the publisher.
-    """
-    from apcs_dynamics.core import DEFAULT_INPUTS
-
-    from .engine import absolute, build_core, core_path
-    if not any(spec.name == 'dynamics' for spec in system.nodes):
-        return extra
-    values = dynamics_parameters(system, extra)
-    topics = values.get('input_topics', list(DEFAULT_INPUTS))
-    stated = values.get('input_periods') or None        # empty: each topic's default
-    if (isinstance(topics, str) or not isinstance(topics, (list, tuple))
-            or (stated is not None and (not isinstance(stated, (list, tuple))
-                                        or len(stated) != len(topics)))):
-        return extra          # malformed: the dynamics refuses it, naming it
-    publishers: dict[str, tuple[str, int]] = {}
-    for spec in system.nodes:
-        if spec.name == 'dynamics' or core_path(spec) is None:
-            continue
-        try:
-            core = build_core(system, spec, extra.get(spec.name), check_unknown=False)
-        except ConfigurationError:
-            # its core cannot be built here (a node run elsewhere, or a parameter its own
-            # node will refuse, naming it): its period is not known, the stated one stands
-            continue
-        for topic, period in core.output_periods.items():
-            publishers[absolute(topic, system.namespace)] = (spec.name, period)
-    periods = []
-    for i, topic in enumerate(topics):
-        known = publishers.get(absolute(str(topic), system.namespace))
-        given = stated[i] if stated is not None else None
-        if known is None:
-            periods.append(given if given is not None
-                           else DEFAULT_INPUTS.get(topic, (0.01, 0))[0])
-            continue
-        node, period = known
-        if given is not None:
-            try:
-                agrees = seconds_to_ns(float(given)) == period
-            except (TypeError, ValueError):
-                return extra      # not a time: the dynamics refuses it, naming it
-            if not agrees:
-                raise ConfigurationError(
-                    f"{system.path}: the dynamics' input_periods gives {topic} a period of "
-                    f'{given} s, but {node} publishes it every {period * 1e-9:g} s (its own '
-                    'parameters); leave input_periods out (apcs-launch derives it) or make '
-                    'the two agree')
-        periods.append(period * 1e-9)
-    extra = {name: dict(values) for name, values in extra.items()}
-    extra.setdefault('dynamics', {})['input_periods'] = [float(p) for p in periods]
-    return extra
-
-
-def headerless_every(system: System, extra: dict[str, dict] | None = None) -> int:
-    """truth.modes_period / clock_period: a recording pairs truth/modes (no header) with the
-    /clock published with it, which needs a whole multiple.
-
-    Raises:
-        ConfigurationError: naming the two periods.
-    """
-    dynamics = dynamics_parameters(system, extra)
-    try:
-        ratio = float(dynamics.get('truth.modes_period', 0.01)) / float(
-            dynamics.get('clock_period', 0.01))
-    except (TypeError, ValueError, ZeroDivisionError) as exc:
-        raise ConfigurationError(f'dynamics truth.modes_period / clock_period: {exc}') from None
-    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-        raise ConfigurationError(f'truth.modes_period / clock_period = {ratio:g}: the recorder '
-                                 'pairs truth/modes with /clock and needs a whole multiple')
-    return int(round(ratio))
-
-
-def recorded_streams(system: System, extra: dict[str, dict] | None = None) -> dict[str, float]:
-    """The lock-step streams a recording of the system must hold to its end: every topic the
-    recorder records that a node's pure core publishes (its own parameters), absolute name ->
-    period [s]. A node without a pure core, or whose core cannot be built here, adds none (its
-    topics are recorded, not waited for)."""
-    from apcs_bags.topics import CONTRACT_TOPICS
-
-    from .engine import absolute, build_core, core_path
-    recorded = {absolute(topic, system.namespace) for topic in CONTRACT_TOPICS}
-    streams = {}
-    for spec in system.nodes:
-        if core_path(spec) is None:
-            continue
-        try:
-            core = build_core(system, spec, (extra or {}).get(spec.name), check_unknown=False)
-        except ConfigurationError:
-            continue          # its own node refuses it, naming it
-        for topic, period in core.output_periods.items():
-            name = absolute(topic, system.namespace)
-            if name in recorded:
-                streams[name] = period * 1e-9
-    return streams
-
-
-def with_recorder(system: System, output: Path, storage: str,
-                  extra: dict[str, dict] | None = None) -> System:
-    """The system with a recorder node writing to ``output`` (``extra``: the ``--set``
-    values, which the recorder's pairing of truth/modes with /clock takes into account); its
-    progress covers every stream of ``recorded_streams`` (docs/LOCKSTEP.md section 6)."""
-    streams = recorded_streams(system, extra)
-    recorder = NodeSpec('recorder', 'apcs-record', 'apcs_bags.ros.recorder_node:RecorderNode',
-                        (), {'output': str(output), 'storage': storage,
-                             'headerless_every': headerless_every(system, extra),
-                             **({'expected_topics': list(streams),
-                                 'expected_periods': list(streams.values())} if streams else {})},
-                        package='apcs_bags')
-    nodes = []
-    for spec in system.nodes:
-        if spec.name == 'dynamics':   # the run does not start before the recorder listens
-            spec = dataclasses.replace(spec, parameters={
-                **spec.parameters, 'wait_for_nodes': ['recorder'],
-                'progress_topics': ['recorder/progress']})
-        nodes.append(spec)
-    return dataclasses.replace(system, nodes=(recorder, *nodes))
-
-
-def only(system: System, names: list[str]) -> System:
-    """The system reduced to the named nodes (the recorder, if added, stays)."""
-    for name in names:
-        system.node(name)
-    keep = tuple(spec for spec in system.nodes if spec.name in names or spec.name == 'recorder')
-    containers = {label: tuple(n for n in members if n in names)
-                  for label, members in system.containers.items()}
-    kept = {spec.name for spec in keep}
-    elsewhere = tuple(spec.name for spec in system.nodes if spec.name not in kept)
-    return dataclasses.replace(system, nodes=keep,
-                               containers={k: v for k, v in containers.items() if v},
-                               elsewhere=system.elsewhere + elsewhere)
 
 
 def choose_domain_id() -> int:
@@ -270,14 +132,14 @@ def run_nodes(system: System) -> list[str]:
     (``apcs_common.ros.foreign``)."""
     namespace = system.namespace.rstrip('/')
     return [f'{namespace}/{name}'
-            for name in (*(spec.name for spec in system.nodes), *system.elsewhere)]
+            for name in (*(spec.name for spec in system.nodes), *system.elsewhere)] + [
+        f'{namespace}/{watch_name(name)}' for name in system.elsewhere]  # parts' watchers
 
 
-def containers_of(system: System, compose: bool) -> dict[str, tuple[str, ...]]:
-    """Container label -> composed node names (all nodes in one with ``compose``)."""
-    if compose:
-        return {'container': tuple(spec.name for spec in system.nodes)}
-    return dict(system.containers)
+def watch_name(first: str) -> str:
+    """The node name of the watcher of a part of a system (``ros/watch.py``) whose first node
+    is ``first``: one per part, as parts share no node."""
+    return f'_apcs_end_of_{first}'
 
 
 def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> list[tuple[str, list[str]]]:
@@ -335,6 +197,11 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
         dynamics['mode'] = 'realtime'
     dynamics['run_nodes'] = run_nodes(system)      # any other in the domain: refused
     commands = build_commands(system, compose, extra)
+    if 'dynamics' in system.elsewhere:
+        # a part of a system: it ends when the dynamics, run by another launch, has ended
+        first = next(spec.name for spec in system.nodes if spec.name != 'recorder')
+        commands.insert(0, (WATCH, [sys.executable, '-m', 'apcs_bringup.ros.watch',
+                                    system.namespace, watch_name(first)]))
     print(f'[apcs-launch] {system.name}: {len(commands)} processes, ROS_DOMAIN_ID '
           f'{env["ROS_DOMAIN_ID"]}, DDS profile {env["FASTRTPS_DEFAULT_PROFILES_FILE"]}',
           flush=True)
@@ -350,8 +217,17 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
     status = 0
     try:
         for label, command in commands:
-            processes.append(Process(label, command, env, fatal))
-        dynamics_label = next((label for label, _ in commands if label == 'dynamics'), None)
+            processes.append(Process(label, command, env, fatal,
+                                     READY if label == WATCH else None))
+            if label == WATCH and not _ready(processes[-1], stop):
+                if stop.is_set():
+                    raise _RunOver
+                print(f'[apcs-launch] error: {WATCH} exited with status '
+                      f'{processes[-1].popen.returncode} before it watched', flush=True)
+                status = EXIT_NODE_FAILED
+                raise _RunOver
+        dynamics_label = next((label for label, _ in commands
+                               if label in ('dynamics', WATCH)), None)
         if dynamics_label is None:      # composed: the container that holds the dynamics
             dynamics_label = next((label for label, members in containers_of(system, compose)
                                    .items() if 'dynamics' in members), None)
@@ -379,8 +255,15 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
                     raise _RunOver
                 if process.label == dynamics_label:
                     finished = code == 0
-                    print(f'[apcs-launch] {process.label} '
-                          + ('finished' if finished else f'exited with status {code}'), flush=True)
+                    if process.label == WATCH:
+                        print('[apcs-launch] ' + ('the dynamics (run elsewhere) has ended: '
+                                                  'stopping this part' if finished else
+                                                  f'{WATCH} exited with status {code}'),
+                              flush=True)
+                    else:
+                        print(f'[apcs-launch] {process.label} '
+                              + ('finished' if finished else f'exited with status {code}'),
+                              flush=True)
                     status = 0 if finished and not dead else EXIT_NODE_FAILED
                     raise _RunOver
                 print(f'[apcs-launch] error: {process.label} exited with status {code}',
@@ -397,6 +280,15 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
         for number, handler in previous.items():
             signal.signal(number, handler)
     return status
+
+
+def _ready(process: Process, stop: threading.Event) -> bool:
+    """Whether the watcher of a part (``ros/watch.py``) watches, before the part's nodes
+    start (False: it exited, or Ctrl-C)."""
+    while not process.ready.wait(0.05):
+        if process.popen.poll() is not None or stop.is_set():
+            return process.ready.is_set()
+    return True
 
 
 def run_engine(system: System, duration: float | None, realtime: bool,
