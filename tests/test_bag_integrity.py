@@ -202,7 +202,7 @@ def test_a_flipped_bit_in_each_chunk_is_a_crc_mismatch_named_with_the_chunks_tim
     for number, (offset, chunk) in enumerate(chunks_of(run_bag / 'run.mcap'), start=1):
         bag = copy(run_bag, tmp_path, f'flip{number}')
         flip(bag / 'run.mcap', offset + 9 + 40 + len(chunk.data) // 3, 5)
-        with pytest.raises(CRCValidationError):          # the MCAP library agrees that it is damaged
+        with pytest.raises(CRCValidationError):   # the MCAP library agrees: damaged
             mcap_records(bag / 'run.mcap', emit_chunks=False, validate=True)
         span = (f'chunk {number} (t {chunk.message_start_time * 1e-9:.3f}-'
                 f'{chunk.message_end_time * 1e-9:.3f} s): CRC mismatch')

@@ -207,9 +207,12 @@ def _after_chunk(n: int):
     return change
 
 
-def _replace(old: str, new: str, count: int = 1):
+def _replace(old: str, new: str, count: int = 1, last: bool = False):
     def change(text: str) -> str:
         assert old in text, old
+        if last:                                   # the last occurrence only
+            head, _, tail = text.rpartition(old)
+            return head + new + tail
         return text.replace(old, new, count)
     return change
 
@@ -253,7 +256,8 @@ MCAP_DAMAGES = {
                                     ('chunk 1 (t 0.000-', 'CRC mismatch')),
     'bit-flip-in-chunk-crc': (damage_mcap(_chunk_field(3, 24)), ('chunk 3 (t ', 'CRC mismatch')),
     'bit-flip-in-chunk-start-time': (damage_mcap(_chunk_field(2, 1, 5)),
-                                     ('chunk 2 (t ', 'its messages are at')),
+                                     ('chunk 2 (t ', 'its header says t 11020008192-',
+                                      'its messages are at 11020000000-')),
     'bit-flip-in-chunk-size': (damage_mcap(_chunk_field(2, 16, 4)),
                                ('chunk 2 (t ', 'bytes of records')),
     'bit-flip-in-chunk-compression': (damage_mcap(_chunk_field(2, 28, 2)),
@@ -274,7 +278,8 @@ METADATA_DAMAGES = {
     'metadata-missing': (built(_no_metadata), ('no metadata.yaml', 'intact')),
     'metadata-missing-and-mcap-cut': (built(_no_metadata_cut), ('no metadata.yaml', 'damaged')),
     'metadata-not-yaml': (damage_metadata(lambda text: text + '  bad: [unclosed\n'),
-                          ('metadata.yaml', 'not valid YAML')),
+                          ('metadata.yaml', 'not valid YAML', 'apcs-bag-salvage',
+                           'run.mcap (intact)')),
     'metadata-empty': (damage_metadata(lambda text: ''), ('metadata.yaml', 'empty')),
     'metadata-a-list': (damage_metadata(lambda text: '- 1\n- 2\n'),
                         ('metadata.yaml', 'mapping')),
@@ -290,14 +295,18 @@ METADATA_DAMAGES = {
                             ('/apcs/truth/beem',)),
     'metadata-count-lies': (damage_metadata(_count_of('/apcs/truth/beam', -1)),
                             ('/apcs/truth/beam', '1500', '1501')),
+    'metadata-file-count-lies': (damage_metadata(_replace('message_count: 6004',
+                                                          'message_count: 6003')),
+                                 ('files: run.mcap: message_count 6003', '6004')),
     'metadata-total-count-lies': (damage_metadata(_replace('message_count: 6004',
-                                                           'message_count: 6003')),
-                                  ('message_count 6003', '6004')),
+                                                           'message_count: 6005', last=True)),
+                                  ('message_count 6005, the files hold 6004',)),
     'metadata-topic-missing': (damage_metadata(_drop_topic('/apcs/truth/modes')),
                                ('/apcs/truth/modes', 'does not list')),
     'metadata-qos-lies': (damage_metadata(_replace('reliability: reliable',
                                                    'reliability: best_effort')),
-                          ('offered QoS',)),
+                          ('/apcs/truth/beam', 'offered QoS', "reliability 'best_effort'",
+                           "'reliable'")),
     'metadata-serialization-lies': (damage_metadata(_replace('serialization_format: cdr',
                                                              'serialization_format: cdrx')),
                                     ('serialization format', 'cdrx')),
@@ -319,7 +328,11 @@ METADATA_DAMAGES = {
                               ('other.mcap', 'no such file')),
     'metadata-count-not-a-number': (damage_metadata(_replace('message_count: 6004',
                                                              'message_count: many')),
-                                    ('message_count', 'many')),
+                                    ('files[0].message_count', 'many')),
+    'metadata-top-count-not-a-number': (damage_metadata(_replace('message_count: 6004',
+                                                                 'message_count: many',
+                                                                 last=True)),
+                                        ('rosbag2_bagfile_information.message_count', 'many')),
     'metadata-compressed': (damage_metadata(_replace("compression_mode: ''",
                                                      'compression_mode: FILE')),
                             ('compression_mode', 'FILE')),
@@ -329,7 +342,8 @@ METADATA_DAMAGES = {
 }
 OTHER_DAMAGES = {
     'empty-folder': (built(_empty_folder), ('no metadata.yaml', 'no .mcap or .db3')),
-    'no-such-bag': (lambda folder: [str(folder / 'nothing')], ('nothing', 'no such file or folder')),
+    'no-such-bag': (lambda folder: [str(folder / 'nothing')],
+                    ('nothing', 'no such file or folder')),
     'a-text-file': (built(_not_a_bag_file), ('run.txt', 'not a bag')),
     'bare-mcap-bit-flip': (built(_bare_flipped), ('alone.mcap', 'chunk 2 (t ', 'CRC mismatch')),
 }

@@ -136,7 +136,9 @@ def chunk_name(chunk_number: int, start_ns: int, end_ns: int) -> str:
 
 # -- MCAP ----------------------------------------------------------------------------------
 
-def _string(data, offset: int, end: int) -> tuple[str, int]:
+def mcap_string(data, offset: int, end: int) -> tuple[str, int]:
+    """An MCAP string (uint32 length, UTF-8) at ``offset``, ending before ``end``; and the
+    offset after it."""
     if offset + 4 > end:
         raise struct.error('string length past the record')
     (size,) = struct.unpack_from('<I', data, offset)
@@ -186,7 +188,7 @@ def parse_chunk(data, number: int, offset: int, start: int, end: int) -> Chunk:
     start_ns, end_ns, uncompressed_size, crc = struct.unpack_from('<QQQI', data, start)
     name = chunk_name(number, start_ns, end_ns)
     try:
-        compression, at = _string(data, start + 28, end)
+        compression, at = mcap_string(data, start + 28, end)
         (compressed_size,) = struct.unpack_from('<Q', data, at)
     except (struct.error, UnicodeDecodeError) as exc:
         raise Damage(f'{name}: its header is damaged ({exc})') from None
@@ -289,7 +291,7 @@ class _Mcap:
             raise Damage(f'the first record is opcode 0x{opcode:02x}, expected the header '
                          '(0x01)')
         try:
-            profile, _ = _string(data, start, end)
+            profile, _ = mcap_string(data, start, end)
         except (struct.error, UnicodeDecodeError) as exc:
             raise Damage(f'its header is damaged ({exc})') from None
         if profile != 'ros2':
@@ -354,8 +356,8 @@ class _Mcap:
                     index[channel_id].append((log_time, at))
             elif opcode == SCHEMA:
                 (schema_id,) = struct.unpack_from('<H', data, start)
-                name, at2 = _string(data, start + 2, end)
-                encoding, at2 = _string(data, at2, end)
+                name, at2 = mcap_string(data, start + 2, end)
+                encoding, at2 = mcap_string(data, at2, end)
                 body, _ = _bytes(data, at2, end)
                 self._define(self.schemas, schema_id, (name, encoding, body), 'schema', where)
             elif opcode == CHANNEL:
@@ -366,16 +368,16 @@ class _Mcap:
 
     def _channel(self, data, start: int, end: int) -> tuple[int, Channel]:
         channel_id, schema_id = struct.unpack_from('<HH', data, start)
-        topic, at = _string(data, start + 4, end)
-        encoding, at = _string(data, at, end)
+        topic, at = mcap_string(data, start + 4, end)
+        encoding, at = mcap_string(data, at, end)
         (map_size,) = struct.unpack_from('<I', data, at)
         at, stop = at + 4, at + 4 + map_size
         if stop > end:
             raise struct.error(f'metadata of {map_size} bytes past the record')
         qos = ''
         while at < stop:
-            key, at = _string(data, at, stop)
-            value, at = _string(data, at, stop)
+            key, at = mcap_string(data, at, stop)
+            value, at = mcap_string(data, at, stop)
             if key == 'offered_qos_profiles':
                 qos = value
         if schema_id and schema_id not in self.schemas:
@@ -524,7 +526,7 @@ class _Mcap:
             raise struct.error('chunk index offsets past the record')
         offsets = dict(struct.iter_unpack('<HQ', data[start + 36:at]))
         (index_length,) = struct.unpack_from('<Q', data, at)
-        compression, at = _string(data, at + 8, end)
+        compression, at = mcap_string(data, at + 8, end)
         compressed, uncompressed = struct.unpack_from('<QQ', data, at)
         return start_ns, end_ns, offset, length, offsets, index_length, compression, \
             compressed, uncompressed
@@ -637,7 +639,7 @@ def seal_mcap(path: Path) -> None:
             for opcode, at, start, end in records(data, offset, size):
                 if opcode == CHUNK:
                     (crc,) = struct.unpack_from('<I', data, start + 24)
-                    compression, at2 = _string(data, start + 28, end)
+                    compression, at2 = mcap_string(data, start + 28, end)
                     if not crc and not compression:
                         struct.pack_into('<I', data, start + 24,
                                          zlib.crc32(memoryview(data)[at2 + 8:end]))

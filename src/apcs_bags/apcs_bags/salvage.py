@@ -25,7 +25,7 @@ from typing import NamedTuple
 from apcs_common.cliargs import entry_point, existing_path, new_folder
 
 from .bag import TYPESTORE, BagError, BagWriter
-from .integrity import (CHANNEL, CHUNK, HEADER, MAGIC, MESSAGE, SCHEMA, Cut, Damage,
+from .integrity import (CHANNEL, CHUNK, HEADER, MAGIC, MESSAGE, SCHEMA, Cut, Damage, mcap_string,
                         parse_chunk, records)
 
 
@@ -35,13 +35,6 @@ class Salvaged(NamedTuple):
     topics: dict[str, int]
     lost_bytes: int
     dropped: list[str]                    # the damaged chunks left out, each with why
-
-
-def _string(data: bytes, offset: int) -> tuple[str, int]:
-    (size,) = struct.unpack_from('<I', data, offset)
-    if offset + 4 + size > len(data):
-        raise struct.error('a string runs past its record')
-    return data[offset + 4:offset + 4 + size].decode('utf-8'), offset + 4 + size
 
 
 def _complete(data: bytes, offset: int):
@@ -118,10 +111,10 @@ def salvage(broken: str | Path, output: str | Path) -> Salvaged:
         # the first definition of an id holds (the summary repeats those of the data)
         if opcode == SCHEMA:
             (schema_id,) = struct.unpack_from('<H', content, 0)
-            schemas.setdefault(schema_id, _string(content, 2)[0])
+            schemas.setdefault(schema_id, mcap_string(content, 2, len(content))[0])
         elif opcode == CHANNEL:
             channel_id, schema_id = struct.unpack_from('<HH', content, 0)
-            topic, _ = _string(content, 4)
+            topic, _ = mcap_string(content, 4, len(content))
             channels.setdefault(channel_id, (topic, schemas.get(schema_id, '')))
         elif opcode == MESSAGE:
             channel_id, _, log_time, _ = struct.unpack_from('<HIQQ', content, 0)
