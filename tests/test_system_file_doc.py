@@ -65,8 +65,17 @@ def test_the_example_means_what_the_page_says(tmp_path):
     ('nodes: [{name: a, package: apcs_acs, executable: ./x.py}]', 'package'),
     ('nodes: [{name: a, executable: x, params_file: package://apcs_acs/none.yaml}]', 'none.yaml'),
     ('nodes: [{name: a, executable: x}]\ncontainers: {loop: [a]}', 'containers'),
+    ('domain_id: true\nnodes: [{name: a, executable: x}]', 'domain_id: got True'),
+    ('nodes: [{name: a, executable: x, parameters: [1, 2]}]', 'parameters: got [1, 2]'),
+    ('nodes: [{name: a, executable: x, parameters: {step: null}}]', 'step: null'),
+    ('nodes: [{name: a, executable: x, params_file: 5}]', 'params_file: got 5'),
+    ('nodes: [{name: a, executable: x, args: 5}]', 'args: got 5'),
+    ('nodes: [{name: a, executable: x, component: apcs_acs}]', "component: got 'apcs_acs'"),
+    ('nodes: [{name: a, executable: x}, {name: b, executable: x}]\n'
+     'containers: [{name: c, nodes: [a]}, {name: d, nodes: [a, b]}]', 'two containers'),
 ])
 def test_the_errors_the_page_lists_are_refused_naming_the_value(tmp_path, body, named):
+    # more: tests/corpus/system.py (each through apcs-launch --check)
     (tmp_path / 'x.py').write_text('#!/bin/sh\n', encoding='utf-8')
     path = tmp_path / 'system.yaml'
     path.write_text('apcs_system: 1\n' + body + '\n', encoding='utf-8')
