@@ -379,6 +379,30 @@ def _sqlite_metadata(folder: Path, change) -> list[str]:
     return [str(bag)]
 
 
+def _unknown_type(folder: Path) -> list[str]:
+    """truth/modes of a type no one has: renamed in the file (its CRCs written anew) and in
+    metadata.yaml alike, so the bag is intact and consistent."""
+    from apcs_bags.integrity import CHUNK, DATA_END, seal_mcap
+    bag = copy(folder)
+    old, new = b'std_msgs/msg/Float64MultiArray', b'std_msgs/msg/Float64MultiArrax'
+    data = bytearray(mcap_of(bag).read_bytes().replace(old, new))
+    for opcode, offset, _ in records(bytes(data)):
+        if opcode == CHUNK:
+            data[offset + 9 + 24:offset + 9 + 28] = bytes(4)        # no CRC: sealed below
+        if opcode == DATA_END:
+            data[offset + 9:offset + 13] = bytes(4)
+            break
+    data[-12:-8] = bytes(4)
+    mcap_of(bag).write_bytes(bytes(data))
+    seal_mcap(mcap_of(bag))
+    meta = bag / 'metadata.yaml'
+    meta.write_text(meta.read_text().replace(old.decode(), new.decode()))
+    return [str(bag)]
+
+
+UNKNOWN = ('/apcs/truth/modes', 'std_msgs/msg/Float64MultiArrax')
+
+
 READERS = {'pointing': ('apcs-pointing', {}), 'analyze': ('apcs-analyze', {}),
            'replay': ('apcs-replay', REPLAY_ENV)}
 # every damage for apcs-pointing; for the other two readers those that differ in where they
@@ -436,6 +460,12 @@ SALVAGE = {
 for _name, (_build, _names) in SALVAGE.items():
     CASES.append(case(f'bag/salvage-{_name}', 'apcs-bag-salvage', _salvage(_build), *_names))
 CASES += [
+    case('bag/analyze-unknown-type', 'apcs-analyze', _unknown_type, *UNKNOWN,
+         'ROS 2 Jazzy message types'),
+    case('bag/replay-unknown-type', 'apcs-replay', _unknown_type, *UNKNOWN, 'cannot be imported',
+         env=REPLAY_ENV),
+    case('bag/salvage-unknown-type', 'apcs-bag-salvage', _salvage(_unknown_type), *UNKNOWN,
+         'unknown type'),
     case('bag/salvage-output-exists', 'apcs-bag-salvage', _output_exists, 'saved', 'exists'),
     case('bag/salvage-output-parent-missing', 'apcs-bag-salvage', _output_parent_missing,
          'no/such/dir', 'does not exist'),

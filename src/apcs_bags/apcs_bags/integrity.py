@@ -59,6 +59,7 @@ RECORD_NAMES = {HEADER: 'header', FOOTER: 'footer', SCHEMA: 'schema', CHANNEL: '
                 SUMMARY_OFFSET: 'summary offset', DATA_END: 'data end'}
 FOOTER_SIZE = 1 + 8 + 8 + 8 + 4          # opcode, length, summary start, offset start, CRC
 MAX_VERSION = 9
+MAX_CHUNK_BYTES = 2**30               # records of one chunk, uncompressed [bytes]
 SALVAGE = 'apcs-bag-salvage {bag} NEW_BAG'
 
 
@@ -200,7 +201,7 @@ def parse_chunk(data, number: int, offset: int, start: int, end: int) -> Chunk:
     if compression == '':
         raw = payload
     else:
-        raw = _decompress(payload, compression, name)
+        raw = _decompress(payload, compression, uncompressed_size, name)
     if len(raw) != uncompressed_size:
         raise Damage(f'{name}: its header says {uncompressed_size} bytes of records, it holds '
                      f'{len(raw)}')
@@ -212,12 +213,16 @@ def parse_chunk(data, number: int, offset: int, start: int, end: int) -> Chunk:
                  compression, compressed_size, raw)
 
 
-def _decompress(payload: bytes, compression: str, name: str) -> bytes:
-    """The chunk compressions rosbags reads (lz4, zstd), with the libraries it uses."""
+def _decompress(payload: bytes, compression: str, size: int, name: str) -> bytes:
+    """The chunk compressions rosbags reads (lz4, zstd), with the libraries it uses; at most
+    ``size`` + 1 bytes are made (a damaged or hostile chunk cannot fill the memory)."""
+    if size > MAX_CHUNK_BYTES:
+        raise Damage(f'{name}: its header says {size} bytes of records, more than '
+                     f'{MAX_CHUNK_BYTES} (damaged)')
     if compression == 'lz4':
         import lz4.frame
         try:
-            return lz4.frame.decompress(payload)
+            return lz4.frame.LZ4FrameDecompressor().decompress(payload, max_length=size + 1)
         except RuntimeError as exc:
             raise Damage(f'{name}: its lz4 data does not decompress ({exc})') from None
     if compression == 'zstd':
@@ -226,7 +231,7 @@ def _decompress(payload: bytes, compression: str, name: str) -> bytes:
         else:
             from backports import zstd
         try:
-            return zstd.decompress(payload)
+            return zstd.ZstdDecompressor().decompress(payload, max_length=size + 1)
         except zstd.ZstdError as exc:
             raise Damage(f'{name}: its zstd data does not decompress ({exc})') from None
     raise Damage(f'{name}: unknown compression {compression!r} (expected none, lz4 or zstd)')

@@ -149,12 +149,14 @@ def salvage(broken: str | Path, output: str | Path) -> Salvaged:
         found = f' ({"; ".join(dropped)})' if dropped else ''
         raise BagError(f'{source}: no complete chunk or message to recover{found}: nothing to '
                        'salvage')
+    for topic, msgtype in channels.values():
+        if msgtype not in TYPESTORE.types:
+            raise BagError(f'{source}: channel {topic!r} has unknown type {msgtype!r} (not a '
+                           'ROS 2 Jazzy message type): the new bag could not describe it')
     writer = BagWriter(output)
     counts: dict[str, int] = {}
     try:
         for channel_id, (topic, msgtype) in sorted(channels.items()):
-            if msgtype not in TYPESTORE.types:
-                raise BagError(f'{source}: channel {topic!r} has unknown type {msgtype!r}')
             writer.add_topic(topic, msgtype)
             counts[topic] = 0
         for channel_id, log_time, payload in known:
