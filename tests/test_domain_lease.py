@@ -89,8 +89,8 @@ def test_automatic_ids_differ_and_an_id_out_of_range_is_refused():
 
 
 
-HOLD_AND_REPORT = ('import sys; from apcs_common.lease import lease; held = lease(int(sys.argv[1]));'
-                   ' print("held", flush=True); sys.stdin.read()')
+HOLD_AND_REPORT = ('import sys; from apcs_common.lease import lease; '
+                   'held = lease(int(sys.argv[1])); print("held", flush=True); sys.stdin.read()')
 TRY = ('import sys; from apcs_common.lease import lease\n'
        'try:\n    lease(int(sys.argv[1]))\n'
        'except ValueError as exc:\n    print(exc)\nelse:\n    print("held")')
@@ -208,7 +208,8 @@ def test_six_runs_started_at_once_never_share_a_domain(tmp_path):
     for k, code, err in refused:
         assert k % 2 and code == 2, results
         lines = err.strip().splitlines()
-        assert len(lines) == 1 and lines[0].startswith(f'apcs-launch: error: domain id {shared}'), err
+        assert len(lines) == 1, err
+        assert lines[0].startswith(f'apcs-launch: error: domain id {shared}'), err
         assert not (tmp_path / f'r{k}').exists()          # refused before anything started
     ids = [int(re.search(r'ROS_DOMAIN_ID (\d+)', out).group(1)) for _, out in done]
     assert len(set(ids)) == 4 and int(shared) in ids, ids

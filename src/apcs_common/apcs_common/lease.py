@@ -5,9 +5,10 @@ default ``/tmp/apcs-domain-leases``; one sub-folder per network namespace, since
 shared only over a network), held for as long as the run's launcher lives; the kernel drops it
 when the process ends, however it ends, so a stale file never blocks an id. Taking a lease also
 checks that the id's first discovery ports are free on loopback (Fast DDS: 7400 + 250 id +
-10 + 2 p, the unicast metatraffic ports of the domain's first participants p = 0..3): a run that did not take a
-lease (started by hand, or by a launcher already killed while its nodes live on) still keeps
-its id from being handed out.
+10 + 2 p, the unicast metatraffic ports of the domain's first participants p = 0..3): a run
+that did not take a lease (started by hand, or by a launcher already killed while its nodes
+live on) still keeps its id from being handed out. What a lease cannot see (another host, a
+tool that joins later) the dynamics finds before t = 0 (``apcs_common.ros.foreign``).
 
 ``lease(None)`` picks a free id (from ``first`` on, in an order that differs between processes,
 so that concurrent launchers do not all try the same id first); ``lease(n)`` takes n or
