@@ -635,7 +635,20 @@ def check_mcap(path: Path) -> Contents:
 def seal_mcap(path: Path) -> None:
     """Write, in place, the CRCs rosbags' MCAP writer leaves at zero (none available): of
     every uncompressed chunk, of the data section and of the summary. The file's size and
-    every other byte stay; any prefix of this work leaves a valid file (zero: no CRC)."""
+    every other byte stay; any prefix of this work leaves a valid file (zero: no CRC).
+
+    Raises:
+        BagError: the file is not the MCAP file rosbags writes (it is left as it is, or with
+            some of its CRCs written, valid either way).
+    """
+    try:
+        _seal(path)
+    except (Cut, struct.error, UnicodeDecodeError, ValueError) as exc:
+        raise BagError(f'{path}: cannot write its CRCs ({exc}); the bag is as rosbags wrote it') \
+            from None
+
+
+def _seal(path: Path) -> None:
     with open(path, 'r+b') as stream:
         size = stream.seek(0, 2)
         with mmap.mmap(stream.fileno(), 0) as data:
