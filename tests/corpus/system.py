@@ -72,8 +72,19 @@ def setter(where, key, value):
 
 def param(name, key, value):
     def mutate(data, folder):
-        node(data, name).setdefault('parameters', {})[key] = value
+        node(data, name).setdefault('parameters', {})[key] = (
+            value(folder) if callable(value) else value)
     return mutate
+
+
+def _scenario(folder: Path, **changes) -> str:
+    """A copy of ets6's scenario with top-level ``changes``."""
+    source = SYSTEMS.parent / 'scenarios' / 'ets6_disturbance.yaml'
+    data = yaml.safe_load(source.read_text())
+    data.update(changes)
+    path = folder / 'scenario.yaml'
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return str(path)
 
 
 def drop(where, key):
@@ -228,4 +239,11 @@ CASES = [
     s('step-off-truth-grid', param('dynamics', 'step', 0.003), 'step'),
     s('clock-period-off-grid', param('dynamics', 'clock_period', 0.0105), 'clock_period'),
     s('acs-period-off-grid', param('acs', 'period', 0.1005), 'acs', '0.1005'),
+    s('scenario-period-off-grid', param('scenario', 'scenario_file', lambda f: _scenario(
+        f, period=0.0105)), 'disturbance/torque', '0.0105'),
+    s('scenario-period-off-clock', param('scenario', 'scenario_file', lambda f: _scenario(
+        f, period=0.015)), 'scenario', '0.015'),
+    s('adcs-period-off-sensors', param('adcs', 'period', 0.025), 'adcs', '0.025'),
+    s('apparatus2-mirror-pd-off-sensors', param('mirror_pd', 'period', 0.015), 'mirror_pd',
+      '0.015', system='apparatus2_step'),
 ]

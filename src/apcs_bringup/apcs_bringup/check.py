@@ -445,7 +445,12 @@ def _check_params_files(system: System) -> None:
 
 
 def _check_grid(system: System, cores: dict) -> None:
+    """Every period a node publishes at is a multiple of the dynamics' step, and a periodic
+    node's period (``TickCore``) a multiple of the period of every input it ticks on (a tick
+    between two of its inputs' stamps never completes: the run would stall)."""
+    from .engine import absolute
     step = cores['dynamics'].sim.step_ns
+    published = {}
     for name, core in cores.items():
         for topic, period in core.output_periods.items():
             if period % step:
@@ -453,4 +458,26 @@ def _check_grid(system: System, cores: dict) -> None:
                     f'{system.path}: node {name!r} publishes {topic} every {period / NS_PER_S:g}'
                     f' s, not a multiple of the dynamics step {step / NS_PER_S:g} s (the '
                     'lock-step grid)')
+            published[absolute(topic, system.namespace)] = (name, period)
+    for name, core in cores.items():
+        # (period, the inputs it needs) of a periodic node, or of each sensor of a sensors node
+        # (a sample is taken on its truth message: apcs_sensors.core.Channel)
+        ticks = [(getattr(core, 'period_ns', None), tuple(core.inputs))]
+        ticks += [(channel.model.params.period_ns, (channel.codec.truth_topic,))
+                  for channel in getattr(core, 'channels', ())]
+        for period, topics in ticks:
+            if isinstance(period, int):
+                _check_ticks(system, name, period, topics, published)
 
+
+def _check_ticks(system: System, name: str, period: int, topics, published) -> None:
+    """A node that ticks every ``period`` [ns] on ``topics``: each a multiple of its
+    publisher's period."""
+    from .engine import absolute
+    for topic in topics:
+        source = published.get(absolute(topic, system.namespace))
+        if source is not None and source[0] != name and period % source[1]:
+            raise ConfigurationError(
+                f'{system.path}: node {name!r} ticks every {period / NS_PER_S:g} s on {topic}, '
+                f'which {source[0]!r} publishes every {source[1] / NS_PER_S:g} s: expected a '
+                'multiple of it (its ticks between two messages never come)')
