@@ -422,7 +422,9 @@ def collect(build: Callable[[Parameters], Any], values: Mapping[str, Any] | None
     records the declarations. A core declares all its parameters before it refuses any (the
     rule of every apcs core), so a configuration it refuses (the defaults of a node that needs
     a file) still gives the whole list; the refusal is returned as its message (None: the
-    core was built). With ``values`` that the core refuses, what the defaults declare is added
+    core was built). A value that breaks its declaration's rule is noted and the default
+    taken in its place (``Parameters(defer=True)``), so the declarations after it are listed
+    too. With ``values`` that the core refuses, what the defaults declare is added
     to what was declared before the refusal."""
     declared, refused = _declared(build, values)
     if refused is not None and values:

@@ -68,8 +68,10 @@ class NodeParameters:
         """Refuse a parameter the node was given (``-p``, a params file) that neither its
         core nor rclpy declared (``use_sim_time``...), naming the closest declared name."""
         node = self._node
-        given = node._parameter_overrides       # rclpy: the values given to this node
-        declared = [name for name in node._parameters]
+        # rclpy keeps the values given to this node (its -p and params-file sections) in
+        # _parameter_overrides, and has no public accessor for them (rclpy 7, Jazzy)
+        given = getattr(node, '_parameter_overrides', {})
+        declared = [name for name, _ in node.get_parameters_by_prefix('').items()]
         check_unknown(node.get_name(), [name for name in given
                                         if not node.has_parameter(name)], declared)
 
