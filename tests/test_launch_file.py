@@ -98,8 +98,11 @@ def test_a_node_given_by_path_has_no_package(tmp_path, monkeypatch):
     script.write_text('#!/bin/sh\n', encoding='utf-8')
     script.chmod(0o755)
     system = tmp_path / 'system.yaml'
-    system.write_text('apcs_system: 1\nnodes:\n  - name: adcs\n    executable: ./my_adcs.py\n',
-                      encoding='utf-8')
-    node, = _nodes(system, monkeypatch)
+    system.write_text('apcs_system: 1\nnodes:\n'
+                      '  - {name: dynamics, package: apcs_dynamics, executable: apcs-dynamics,\n'
+                      '     parameters: {plant_file: package://apcs_dynamics/config/plants/'
+                      "ets6.yaml, input_topics: ['adcs/torque']}}\n"
+                      '  - name: adcs\n    executable: ./my_adcs.py\n', encoding='utf-8')
+    _, node = _nodes(system, monkeypatch)       # the launch file refuses a run without dynamics
     assert node['package'] is None
     assert node['executable'] == str(script)

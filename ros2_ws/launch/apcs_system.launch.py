@@ -6,7 +6,9 @@
 It reads the same system description as apcs-launch (a file, or the name of one installed with
 apcs_bringup) and starts one Node action per node, with its package and executable, in
 the description's namespace, with use_sim_time true and the same parameters (the dynamics'
-input periods derived from their publishers, as apcs-launch does). Set the DDS
+input periods derived from their publishers, as apcs-launch does), once the run has passed
+apcs-launch's check (``apcs-launch SYSTEM --check``; a fault is an error before any node
+starts). Set the DDS
 environment yourself first (source scripts/env.sh: the loopback-only profile, a domain id).
 
 The PyPI wheels do not include launch or launch_ros, so ros2 launch itself does not run here:
@@ -21,14 +23,16 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from apcs_bringup.launch import derive_input_periods
+from apcs_bringup.check import check
 from apcs_bringup.system import load_system
 from apcs_common.resources import system_file
 
 
 def _nodes(context):
     system = load_system(system_file(LaunchConfiguration('system').perform(context)))
-    derived = derive_input_periods(system, {})      # the dynamics' input periods, as apcs-launch
+    # apcs-launch's check of the run (apcs-launch SYSTEM --check), and its plan: the dynamics'
+    # input periods derived from their publishers
+    derived = check(system).extra
     actions = []
     for spec in system.nodes:
         parameters = [str(path) for path in spec.params_files]
