@@ -66,8 +66,16 @@ DOMAIN = {'ROS_DOMAIN_ID': str(domain_id())}
 def exe(id, entry, ros_args, *names):
     """A node's own executable with ROS arguments: it refuses them at start (slow: rclpy
     starts, and a refused node waits up to 5 s for a /rosout reader)."""
-    return case(f'node/{id}', entry, ['--ros-args', *ros_args], *names, slow=True,
-                process=True, env=DOMAIN, timeout=60.0)
+    build = ros_args if callable(ros_args) else (lambda folder: list(ros_args))
+    return case(f'node/{id}', entry, lambda folder: ['--ros-args', *build(folder)], *names,
+                slow=True, process=True, env=DOMAIN, timeout=60.0)
+
+
+def _acs_params_file_with_a_typo(folder: Path) -> list[str]:
+    text = ACS_PARAMS.read_text().replace('    max_hold:', '    max_hld:')
+    assert 'max_hld:' in text
+    (folder / 'acs.yaml').write_text(text)
+    return ['--params-file', str(folder / 'acs.yaml')]
 
 
 CASES = [
@@ -262,4 +270,6 @@ CASES = [
         "'tick_topik'", "'tick_topic'"),
     exe('exe-sensors-period-1e300', 'apcs-sensors', ['-p', 'gyro.period:=1e300'],
         'gyro.period', '1e+300'),
+    exe('exe-acs-params-file-unknown-key', 'apcs-acs', _acs_params_file_with_a_typo,
+        "'max_hld'", "'max_hold'"),
 ]
