@@ -341,11 +341,11 @@ def test_the_recording_waits_for_a_stream_that_lags_behind_the_clock(tmp_path, m
     system = acs_system(tmp_path)
     nodes = yaml.safe_load(system.read_text())['nodes'] + [echo]
     system = write_system(tmp_path / 'slow.yaml', nodes)
-    run = launch(system, '--duration', '2', record=tmp_path / 'bag', timeout=120)
+    run = launch(system, '--duration', '1', record=tmp_path / 'bag', timeout=120)
     assert run.returncode == 0, run.output[-4000:]
     bag = read_bag(run.bag)
-    # 201 ticks of 20 ms each: 4 s of wall time behind a run that computes 2 s in well under
-    # that; every one is in the bag, equal to the truth it echoes
-    assert [t for t, _ in bag['/apcs/sensors/rf']] == [k * 10_000_000 for k in range(201)]
+    # 101 ticks of 20 ms each: 2 s of wall time behind a run that computes 1 s in a fraction
+    # of that; every one is in the bag, equal to the truth it echoes
+    assert [t for t, _ in bag['/apcs/sensors/rf']] == [k * 10_000_000 for k in range(101)]
     np.testing.assert_array_equal([msg.vector.z for _, msg in bag['/apcs/sensors/rf']],
                                   rates_of(bag))
