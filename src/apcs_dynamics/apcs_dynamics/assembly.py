@@ -295,14 +295,15 @@ def _check_rates(params: PlantParams, M: np.ndarray, K_v: np.ndarray, D: np.ndar
     """Refuse a model whose fastest natural frequency (K x = w^2 M x) or damping rate
     (D x = s M x) is MAX_FREQUENCY or more: the solvers (poles, zeros, the ZOH) lose every
     digit of the slow modes against it (a bearing stiffness of 1e100 gave a gain of NaN)."""
-    for what, matrix, root in (('natural frequency', K_v, True), ('damping rate', D, False)):
+    for what, matrix, root, unit in (('natural frequency', K_v, True, 'rad/s'),
+                                     ('damping rate', D, False, '1/s')):
         values, vectors = scipy.linalg.eigh((matrix + matrix.T) / 2, M)
         fastest = float(np.sqrt(max(values[-1], 0.0)) if root else values[-1])
         if fastest >= MAX_FREQUENCY:
             name = names[int(np.argmax(np.abs(vectors[:, -1])))]
             raise ParameterError(
-                f'{params.path}: the assembled model has a {what} of {fastest:.3g} rad/s '
-                f'(mostly {name}); expected < {MAX_FREQUENCY:g} rad/s (check that part\'s '
+                f'{params.path}: the assembled model has a {what} of {fastest:.3g} {unit} '
+                f'(mostly {name}); expected < {MAX_FREQUENCY:g} {unit} (check that part\'s '
                 'stiffness, damping, frequencies and mass)')
 
 
