@@ -280,3 +280,13 @@ def test_the_dynamics_parameters_accept_what_the_reference_says():
     assert {name: rules.get(name) for name in DYNAMICS_RULES} == DYNAMICS_RULES
     scenario = {item.name: item.expected for item in declared(ScenarioCore)}
     assert scenario['tick_topic'] == 'a non-empty string'
+
+
+def test_a_huge_realtime_factor_paces_to_the_end_without_overflowing_the_clock():
+    # 1e300 simulated seconds per wall second: the time due is past the last stamp at once
+    core = build(DynamicsCore, mode='realtime', realtime_factor=1e300, end_time=0.05,
+                 input_topics=[])
+    core.start(0.0)
+    for now in (0.01, 0.02, 0.03):
+        core.poll(now)
+    assert (core.t_ns, core.exit_code) == (50_000_000, 0)

@@ -519,7 +519,9 @@ class DynamicsGate:
         if self._wall_start is None:
             self._wall_start = self._wall0
         plant = self.plant
-        target = seconds_to_ns(self.config.realtime_factor * max(now - self._wall0, 0.0))
+        # simulated time due by now, at most the last a stamp holds (a factor of 1e300)
+        target = seconds_to_ns(min(self.config.realtime_factor * max(now - self._wall0, 0.0),
+                                   MAX_TIME_S))
         target = min(target - target % plant.step_ns, self.end)
         if target > plant.t_ns:
             self._integrate_to(target, out)
