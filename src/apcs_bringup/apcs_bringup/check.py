@@ -45,7 +45,7 @@ from apcs_common.resources import find_executable
 from apcs_common.rosargs import split
 from apcs_common.rosnames import namespace_problem, node_name_problem, topic_problem
 
-from .system import NodeSpec, System
+from .system import PARAMETER_NAME, NodeSpec, System
 
 ENGINES = ('processes', 'composed', 'inprocess')
 DOMAIN_IDS = (0, 232)
@@ -299,6 +299,7 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
             continue
         cores[spec.name] = build_core(system, spec, extra.get(spec.name), check_unknown=True)
         checked.append(spec.name)
+        _check_topics(system, spec, cores[spec.name], extra.get(spec.name))
     if 'dynamics' in cores:
         _check_grid(system, cores)
 
@@ -342,6 +343,9 @@ def _overrides(system: System, sets) -> dict[str, dict[str, str]]:
         if node not in names:
             raise ConfigurationError(f'--set {item!r}: no node {node!r} in {system.path} '
                                      f'(nodes: {", ".join(names)})')
+        if not PARAMETER_NAME.match(param):
+            raise ConfigurationError(f"--set {item!r}: parameter name {param!r}: expected "
+                                     "letters, digits and '_', parts joined by '.'")
         extra.setdefault(node, {})[param] = value
     return extra
 
@@ -436,6 +440,22 @@ def _check_programs(system: System, engine: str) -> None:
         if found is None:
             raise ConfigurationError(f'{system.path}: node {spec.name!r}: component '
                                      f'{spec.component!r}: no module {module!r}')
+
+
+def _check_topics(system: System, spec: NodeSpec, core, overrides) -> None:
+    """The topics a node's core takes and publishes (from its parameters: ``tick_topic``,
+    ``input_topics``...) are ROS topic names; the parameter that gives a bad one is named."""
+    for topic in (*core.inputs, *core.outputs):
+        problem = topic_problem(topic, system.namespace, spec.name)
+        if problem is None:
+            continue
+        values = resolve(spec.name, system.namespace, spec.params_files, spec.parameters,
+                         overrides)
+        given = [name for name, value in values.items() if value == topic
+                 or (isinstance(value, (list, tuple)) and topic in value)]
+        source = f'parameter {given[0]}: ' if given else ''
+        raise ConfigurationError(f'{system.path}: node {spec.name!r}: {source}topic {topic!r} '
+                                 f'{problem} (ROS topic name rules)')
 
 
 def _check_params_files(system: System) -> None:

@@ -47,7 +47,8 @@ NODE_KEYS = ('name', 'package', 'executable', 'component', 'core', 'params_file'
              'args')
 CONTAINER_KEYS = ('name', 'nodes')
 _CLASS = re.compile(r'[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*\Z')
-_PARAMETER = re.compile(r'[A-Za-z_]\w*(\.[A-Za-z_]\w*)*\Z')
+# a ROS parameter name as apcs writes them: letters, digits and '_', parts joined by '.'
+PARAMETER_NAME = re.compile(r'[A-Za-z_]\w*(\.[A-Za-z_]\w*)*\Z')
 
 
 @dataclass(frozen=True)
@@ -214,7 +215,7 @@ def _parameters(base: Path, parameters: dict, where: str) -> dict[str, Any]:
             flat[name] = value
     walk(parameters, '')
     for name in flat:
-        if not _PARAMETER.match(name):
+        if not PARAMETER_NAME.match(name):
             raise ConfigurationError(f"{where}: parameter name {name!r}: expected letters, "
                                      "digits and '_', parts joined by '.'")
     return flat
