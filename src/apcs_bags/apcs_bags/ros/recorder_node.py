@@ -203,7 +203,8 @@ class RecorderNode(BusNode):
 
     def _watch(self) -> None:
         """Expected topics whose publishers all left are no longer waited for; a topic that
-        holds the progress back for STALL_S is logged once, with its last stamp."""
+        holds the progress back for STALL_S, a whole period or more behind /clock, is logged
+        once, with its last stamp."""
         for topic, (period, last) in self._streams.items():
             if topic in self._gone or last < 0 or last + period - 1 >= self._latest_clock:
                 continue                 # not behind /clock
@@ -218,7 +219,8 @@ class RecorderNode(BusNode):
         for topic, (period, last) in self._streams.items():
             done = last + period - 1 if last >= 0 else -1
             if (topic not in self._gone and topic not in self._stall_logged
-                    and done == self._reported and done < self._latest_clock):
+                    and done == self._reported and self._pairing is not None
+                    and self._latest_clock - done >= period):     # a tick or more behind
                 self._stall_logged.add(topic)
                 since = f'last message stamped {last * 1e-9:.6f} s' if last >= 0 else \
                     'no message yet'
