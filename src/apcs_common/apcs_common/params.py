@@ -25,7 +25,7 @@ from typing import Any, NamedTuple
 import yaml
 
 from .errors import ApcsError, ParameterError
-from .yamlfile import read_mapping
+from .yamlfile import Loader, loads, read_mapping
 
 ROS_KEYS = frozenset({'use_sim_time'})
 """Parameters every ROS 2 node has (rclpy declares them); no apcs core reads them."""
@@ -322,8 +322,8 @@ def command_line_value(text: str) -> Any:
     an integer or a float is one (rcl takes ``1e-1`` as 0.1, PyYAML as a string); a quoted
     one stays a string (``['1', '1']`` is a list of strings, as rcl reads it)."""
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        value = yaml.safe_load(text)
+        value = loads(text)
+        node = yaml.compose(text, Loader=Loader)
     except yaml.YAMLError:
         return text
     if isinstance(node, yaml.SequenceNode) and isinstance(value, list):

@@ -16,7 +16,6 @@ file (a copy written beside the process, only when the file has such a list).
 
 from __future__ import annotations
 
-import re
 import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -25,6 +24,7 @@ from typing import Any, NamedTuple
 import yaml
 
 from .params import command_line_value, ros_parameters
+from .yamlfile import loads
 
 ROS_ARGS, END = '--ros-args', '--'
 HELP = ('-h', '--help')
@@ -110,16 +110,6 @@ def configuration(argv: Sequence[str], name: str, namespace: str = '/') -> Confi
 
 
 # -- integers in a list of floats ------------------------------------------------------------
-class _Loader(yaml.SafeLoader):
-    """YAML as rcl reads a plain scalar: ``1e-1`` is a float (PyYAML's YAML 1.1 alone reads it
-    as a string)."""
-
-
-_FLOAT = re.compile(r'^[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^[-+]?\.(?:inf|Inf|INF)$'
-                    r'|^\.(?:nan|NaN|NAN)$')
-_Loader.add_implicit_resolver('tag:yaml.org,2002:float', _FLOAT, list('-+0123456789.'))
-
-
 class _Dumper(yaml.SafeDumper):
     """Writes every string quoted, so that rcl reads back a string as a string."""
 
@@ -156,7 +146,7 @@ def _param_value(text: str) -> str:
     """A ``-p`` value with the integers of a mixed list written as floats; any other value
     unchanged."""
     try:
-        value = yaml.load(text, Loader=_Loader)
+        value = loads(text)           # YAML 1.2 scalars: 1e-1 is a float, as rcl reads it
     except yaml.YAMLError:
         return text
     if not _mixed(value):
@@ -168,7 +158,7 @@ def _params_file(path: str, folder: Path) -> str:
     """The path rcl should read for ``path``: itself, or a copy with the mixed lists as
     floats. A file that cannot be read is left to rcl (which names it)."""
     try:
-        data = yaml.load(Path(path).read_text(encoding='utf-8'), Loader=_Loader)
+        data = loads(Path(path).read_text(encoding='utf-8'))
     except (OSError, UnicodeDecodeError, yaml.YAMLError):
         return path
     if not _has_mixed(data):

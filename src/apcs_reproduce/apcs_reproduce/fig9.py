@@ -92,8 +92,8 @@ class Apparatus2(NamedTuple):
 def from_plant_file(path: Path = PLANT) -> Apparatus2:
     """The coefficients as ``plants/apparatus2.yaml`` implies them, read from its YAML (not
     through apcs_dynamics): Omega_AS = I_AS Phi'_AS, C = 1 + m Phi_AS^2 + I_AS Phi'_AS^2."""
-    import yaml
-    data = yaml.safe_load(Path(path).read_text(encoding='utf-8'))
+    from apcs_common.yamlfile import read_mapping
+    data = read_mapping(path, 'plant file')
     sub = data['subreflector']
     boom = sub['boom']
     I_AS = sub['inertia']['value'][2][2]
