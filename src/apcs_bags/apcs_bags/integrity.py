@@ -340,7 +340,7 @@ class _Mcap:
             raise Damage(cut.text, self._recovers()) from None
         raise Damage(f'the file ends after {len(self.chunks)} chunks without its data end, '
                      'summary and footer (cut short: a recorder killed before it closed the '
-                     'bag?)', self._recovers())
+                     'bag, or one still writing it?)', self._recovers())
 
     def _record(self, opcode: int, data, at: int, start: int, end: int,
                 chunk: Chunk | None, index: dict | None) -> None:
@@ -866,6 +866,10 @@ def _metadata(metadata: Path) -> dict:
     paths = need(info, 'relative_file_paths', list, where)
     if not paths or not all(isinstance(p, str) and p for p in paths):
         raise BagError(f'{where}.relative_file_paths: {paths!r}; expected a list of file names')
+    doubled = sorted({Path(p).name for p in paths if [Path(q).name for q in paths].count(
+        Path(p).name) > 1})
+    if doubled:
+        raise BagError(f'{where}.relative_file_paths: {doubled} listed twice')
     for name in paths:
         if _storage_kind(Path(name)) not in (storage, None):
             raise BagError(f'{where}.relative_file_paths: {name!r} is not a {storage} file')
