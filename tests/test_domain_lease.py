@@ -371,3 +371,18 @@ def test_without_run_nodes_the_domain_is_not_looked_at():
     gate.start(0.0)
     gate.command('acs', 0, 'torque', 0.1)
     assert plant.t_ns == 10_000_000 and asked == []
+
+
+@pytest.mark.usefixtures('own_folder')
+def test_a_part_of_a_system_given_no_id_leases_one_and_a_part_given_one_joins_it():
+    from apcs_bringup.launch import domain_for, only
+    from apcs_bringup.system import load_system
+    part = only(load_system(SYSTEM), ['scenario'])          # the dynamics runs elsewhere
+    first, held = domain_for(part, None)
+    try:
+        assert held is not None and held.domain_id == first
+        with pytest.raises(ConfigurationError, match=f'domain id {first} is leased'):
+            lease(first)                                    # no other run gets it
+        assert domain_for(part, first) == (first, None)     # its other part joins it
+    finally:
+        held.release()

@@ -104,24 +104,19 @@ class Process:
         self._thread.join(timeout=2.0)
 
 
-def choose_domain_id() -> int:
-    """A domain id for a part of a system (``--only``) that gives none: 150..199 from the
-    process id (its other parts must be given the id it prints)."""
-    return 150 + os.getpid() % 50
-
-
 def domain_for(system: System, domain_id: int | None):
     """(ROS_DOMAIN_ID, the lease that holds it or None). A whole system leases its id on this
-    host (``apcs_common.lease``: the given one, checked, or a free one); a part of a system
-    (``--only``) joins the domain of its other parts, so it takes no lease.
+    host (``apcs_common.lease``: the given one, checked, or a free one). A part of a system
+    (``--only``) given an id joins the domain of its other parts, so it takes no lease; one
+    given none leases a free id (its other parts must be given the id it prints).
 
     Raises:
         ConfigurationError: the id is held by another run, or none is free.
     """
     from apcs_common.lease import lease
     wanted = domain_id if domain_id is not None else system.domain_id
-    if system.elsewhere:
-        return (wanted if wanted is not None else choose_domain_id()), None
+    if system.elsewhere and wanted is not None:
+        return wanted, None
     held = lease(wanted)
     return held.domain_id, held
 
