@@ -78,3 +78,19 @@ def test_a_ctrl_c_while_the_nodes_are_created_stops_before_spinning_without_a_tr
     assert result.returncode == 0, output
     assert 'factory completed' in output
     assert 'Traceback' not in output and 'KeyboardInterrupt' not in output
+
+
+def test_nodes_stopped_while_they_start_by_a_node_that_fails_at_once_print_no_traceback(
+        tmp_path):
+    # 'crash' exits at once: apcs-launch stops the others (SIGINT) while they still import
+    # rclpy; a KeyboardInterrupt there printed a traceback
+    from launching import dynamics_node, launch, write_system
+    crash = {'name': 'crash', 'executable': sys.executable,
+             'args': ['-c', 'raise SystemExit(1)']}
+    system = write_system(tmp_path / 'system.yaml', [
+        dynamics_node('apparatus1.yaml', input_topics=['acs/torque'], input_periods=[0.1],
+                      input_limits=[5.0]), crash], on_node_exit='stop')
+    run = launch(system, '--duration', '1', record=tmp_path / 'bag', timeout=90)
+    assert 'crash exited with status 1' in run.output and run.returncode == 1, run.output
+    assert 'Traceback' not in run.output and 'KeyboardInterrupt' not in run.output, run.output
+    assert (tmp_path / 'bag' / 'metadata.yaml').exists()       # the recorder closed it

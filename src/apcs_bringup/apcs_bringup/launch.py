@@ -52,6 +52,7 @@ from .check import (ENGINES, containers_of, derive_input_periods,  # noqa: F401
 from .system import System, load_system
 
 GRACE_S = 5.0
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 DRAIN_S = 1.0        # the recorder's time to write what is still in flight
 EXIT_NODE_FAILED = 1
 EXIT_CONFIGURATION = 2
@@ -67,15 +68,24 @@ class Process:
     """One child process and the thread that forwards its output."""
 
     def __init__(self, label: str, command: list[str], env: dict[str, str], fatal: threading.Event,
-                 ready_line: str | None = None):
+                 ready_line: str | None = None, runner: bool = False):
         self.label = label
         self.fatal_reason: str | None = None
         self.ready = threading.Event()   # set at the line ``ready_line``
         self.ready_line = ready_line
         self.last_error = ''           # the text of its last [ERROR] line
-        self.popen = subprocess.Popen(command, env=env, stdout=subprocess.PIPE,
-                                      stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                      text=True, bufsize=1, start_new_session=True)
+        # a node of apcs' runner starts with SIGINT and SIGTERM blocked (the mask is inherited):
+        # one that arrives while it imports waits until the runner takes it as a stop request
+        # (apcs_common.ros.runner.StopSignals), instead of a KeyboardInterrupt traceback
+        blocked = (signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS) if runner
+                   else None)
+        try:
+            self.popen = subprocess.Popen(command, env=env, stdout=subprocess.PIPE,
+                                          stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                          text=True, bufsize=1, start_new_session=True)
+        finally:
+            if blocked is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         self._fatal = fatal
         self._thread = threading.Thread(target=self._forward, daemon=True)
         self._thread.start()
@@ -166,6 +176,18 @@ def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> lis
     return commands
 
 
+def runner_labels(system: System, compose: bool) -> set[str]:
+    """The processes that run apcs_common.ros.runner: every container, and every node whose
+    executable is an apcs node's console script (one with a pure core, and the recorder)."""
+    from .engine import core_path
+    containers = containers_of(system, compose)
+    composed = {name for members in containers.values() for name in members}
+    return set(containers) | {
+        spec.name for spec in system.nodes if spec.name not in composed and (
+            Path(spec.executable).name == 'apcs-record'
+            or (not spec.core and core_path(spec) is not None))}
+
+
 def run_system(system: System, duration: float | None = None, compose: bool = False,
                domain_id: int | None = None, realtime: bool = False,
                extra: dict[str, dict] | None = None) -> int:
@@ -202,6 +224,7 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
           flush=True)
     fatal = threading.Event()
     stop = threading.Event()
+    runners = runner_labels(system, compose)
 
     def on_signal(number, _frame):
         print(f'[apcs-launch] {signal.Signals(number).name}: stopping every node', flush=True)
@@ -213,7 +236,8 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
     try:
         for label, command in commands:
             processes.append(Process(label, command, env, fatal,
-                                     READY if label == WATCH else None))
+                                     READY if label == WATCH else None,
+                                     runner=label in runners))
             if label == WATCH and not _ready(processes[-1], stop):
                 if stop.is_set():
                     raise _RunOver

@@ -60,6 +60,9 @@ class StopSignals:
         if self.active:
             self._previous = {number: signal.signal(number, self._on_signal)
                               for number in self.NUMBERS}
+            # apcs-launch starts its nodes with both blocked, so that one sent while the
+            # process imports waits for this handler: unblocked, it arrives now
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, self.NUMBERS)
         return self
 
     def __exit__(self, *_exc) -> None:
