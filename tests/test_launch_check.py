@@ -180,3 +180,12 @@ def test_a_part_without_the_dynamics_ends_when_the_dynamics_has_ended():
     assert dynamics.returncode == 0, dynamics.stdout[-2000:] + output[-2000:]
     assert part.returncode == 0, output[-2000:]
     assert 'the dynamics (run elsewhere) has ended' in output
+
+
+def test_a_part_is_not_refused_for_a_program_that_runs_elsewhere(tmp_path):
+    def edit(data):
+        data['nodes'][2]['executable'] = 'apcs-acs-on-another-host'     # acs
+    system = load_system(_system(tmp_path, edit))
+    check(system, only='dynamics,sensors,adcs,scenario')
+    with pytest.raises(ConfigurationError, match='apcs-acs-on-another-host'):
+        check(system)

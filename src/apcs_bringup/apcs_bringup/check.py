@@ -281,7 +281,7 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
     record_path = _record_folder(record) if record is not None else None
     _check_names(system)
     _check_params_files(system)
-    _check_programs(system, engine)
+    _check_programs(system, engine, kept)
     if 'dynamics' not in names:
         raise ConfigurationError(f'{system.path}: no node named dynamics; a run needs one '
                                  f'(its end_time ends the run; nodes: {", ".join(names)})')
@@ -410,9 +410,10 @@ def _check_names(system: System) -> None:
                                              'name rules)')
 
 
-def _check_programs(system: System, engine: str) -> None:
-    """What starts each node exists: its executable (a process of its own), or its
-    component's module (composed); found, not imported or run."""
+def _check_programs(system: System, engine: str, kept: list[str] | None) -> None:
+    """What starts each node this launch starts (``kept``: those of ``--only``) exists: its
+    executable (a process of its own), or its component's module (composed); found, not
+    imported or run."""
     if engine == 'inprocess':
         return
     composed = {name for members in containers_of(system, engine == 'composed').values()
@@ -423,6 +424,8 @@ def _check_programs(system: System, engine: str) -> None:
             raise ConfigurationError(f'{system.path}: container name {label!r} {problem} '
                                      '(ROS node name rules)')
     for spec in system.nodes:
+        if kept is not None and spec.name not in kept:
+            continue                              # started elsewhere, maybe on another host
         if spec.name not in composed:
             try:
                 find_executable(spec.executable, spec.package)
