@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from apcs_common.errors import ConfigurationError
-from apcs_common.lockstep import NS_PER_S, seconds_to_ns
+from apcs_common.lockstep import MAX_TIME_S, NS_PER_S, seconds_to_ns
 from apcs_common.params import resolve, ros_parameters
 from apcs_common.resources import find_executable
 from apcs_common.rosargs import split
@@ -49,7 +49,6 @@ from .system import PARAMETER_NAME, NodeSpec, System
 
 ENGINES = ('processes', 'composed', 'inprocess')
 DOMAIN_IDS = (0, 232)
-MAX_DURATION_S = (2**63 - 1) / NS_PER_S / 2      # end_time in int64 ns, with room to spare
 
 
 @dataclasses.dataclass(frozen=True)
@@ -241,7 +240,6 @@ def containers_of(system: System, compose: bool) -> dict[str, tuple[str, ...]]:
     return dict(system.containers)
 
 
-
 # -- the check ------------------------------------------------------------------------------
 def check(system: System, *, engine: str = 'processes', compose: bool = False,
           duration: float | str | None = None, domain_id: int | None = None,
@@ -325,10 +323,9 @@ def _duration(duration: float | str | None) -> float | None:
     if not (math.isfinite(value) and value > 0):
         raise ConfigurationError(f'--duration {duration}: expected a finite positive number '
                                  'of seconds')
-    if value > MAX_DURATION_S:
-        raise ConfigurationError(f'--duration {duration}: expected at most '
-                                 f'{MAX_DURATION_S:.3g} s (simulated time is counted in '
-                                 'integer nanoseconds)')
+    if value > MAX_TIME_S:
+        raise ConfigurationError(f'--duration {duration}: expected at most {MAX_TIME_S} s '
+                                 '(the last time a ROS stamp holds)')
     return value
 
 
