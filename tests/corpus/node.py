@@ -184,6 +184,7 @@ CASES = [
     s('acs-notch-zero-above-pole', 'acs', 'notch_zeta_zero=[1, 1, 1]', 'notch_zeta_zero.x',
       'notch_zeta_pole'),
     s('acs-max-hold-negative', 'acs', 'max_hold=-1', 'max_hold', '-1'),
+    s('acs-max-hold-1e308', 'acs', 'max_hold=1e308', 'max_hold', '1e+308'),
     s('acs-unknown-kpp', 'acs', 'kpp=1', "'kpp'", "'kp'"),
     # -- adcs ---------------------------------------------------------------------------------
     s('adcs-kp-negative', 'adcs', 'kp=[-1, 0.1487]', 'kp', '-1.0'),
@@ -195,6 +196,7 @@ CASES = [
       'setpoint_weight', '2.0', '[0, 1]'),
     s('adcs-torque-limit-one', 'adcs', 'torque_limit=[0.05]', 'torque_limit', '[0.05]'),
     s('adcs-max-hold-nan', 'adcs', 'max_hold=.nan', 'max_hold', 'nan'),
+    s('adcs-max-hold-1e308', 'adcs', 'max_hold=1e308', 'max_hold', '1e+308'),
     s('adcs-period-zero', 'adcs', 'period=0', 'period', 'a period > 0'),
     s('adcs-rate-filter-above-nyquist', 'adcs', 'rate_filter_frequency=[1e6, 60]',
       'rate_filter_frequency', '1000000.0'),

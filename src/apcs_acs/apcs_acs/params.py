@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from apcs_common.lockstep import MAX_TIME_S
 from apcs_common.params import ROS_KEYS, ros_parameters
 
 from .errors import ParameterError
@@ -75,7 +76,7 @@ RULES = {
     'notch_frequency': f'{_AXES3}, each 0 (no notch) or > 0 and below pi/period',
     'notch_zeta_zero': f'{_AXES3}, each >= 0 and <= notch_zeta_pole',
     'notch_zeta_pole': f'{_AXES3}, each > 0',
-    'max_hold': 'a number >= 0 (inf: hold for ever)',
+    'max_hold': f'a number >= 0 and <= {MAX_TIME_S}, or inf (hold for ever)',
 }
 """What each parameter accepts, in words (--help); :class:`AcsParams` checks it."""
 
@@ -146,9 +147,10 @@ class AcsParams:
                                      f'notch_zeta_pole.{axis} = {pole!r}; expected a notch '
                                      f'(zeta_zero <= zeta_pole)')
         max_hold = _scalar(where, 'max_hold', self.max_hold)
-        if not max_hold >= 0:
+        if not (max_hold >= 0 and (max_hold <= MAX_TIME_S or math.isinf(max_hold))):
             raise ParameterError(f'{where}: max_hold = {self.max_hold!r} s; expected >= 0 '
-                                 f'(inf: hold for ever)')
+                                 f'and <= {MAX_TIME_S} (the last time a stamp holds), or inf '
+                                 '(hold for ever)')
         object.__setattr__(self, 'max_hold', max_hold)
 
     @classmethod

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from apcs_common.lockstep import MAX_TIME_S
 from apcs_common.params import ROS_KEYS, ros_parameters
 
 from .errors import ParameterError
@@ -87,7 +88,7 @@ RULES = {
                          'pi/period',
     'rolloff_damping': '2 finite numbers (apm_az, apm_el), each > 0',
     'torque_limit': '2 finite numbers (apm_az, apm_el), each > 0',
-    'max_hold': 'a finite number >= 0',
+    'max_hold': f'a finite number >= 0 and <= {MAX_TIME_S}',
 }
 """What each parameter accepts, in words (--help); :class:`AdcsParams` checks it."""
 
@@ -160,8 +161,9 @@ class AdcsParams:
         if min(self.torque_limit) <= 0:
             raise _error('torque_limit', list(self.torque_limit), 'limits > 0')
         max_hold = _number('max_hold', self.max_hold)
-        if max_hold < 0:
-            raise _error('max_hold', self.max_hold, 'a duration >= 0')
+        if not 0 <= max_hold <= MAX_TIME_S:
+            raise _error('max_hold', self.max_hold, f'a duration >= 0 and <= {MAX_TIME_S} s '
+                         '(the last time a stamp holds)')
         object.__setattr__(self, 'max_hold', max_hold)
 
     # -- derived ---------------------------------------------------------------------------
