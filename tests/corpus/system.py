@@ -97,6 +97,12 @@ def _two(data, folder):
     data['nodes'].append(copy.deepcopy(node(data, 'acs')))
 
 
+def _second_scenario(data, folder):
+    second = copy.deepcopy(node(data, 'scenario'))
+    second['name'] = 'scenario2'
+    data['nodes'].append(second)
+
+
 def _no_dynamics(data, folder):
     data['nodes'] = [n for n in data['nodes'] if n['name'] != 'dynamics']
 
@@ -193,6 +199,8 @@ CASES = [
     s('node-name-dash', setter('sensors', 'name', 'sen-sors'), 'sen-sors'),
     s('node-names-duplicate', _two, 'acs', 'twice'),
     s('no-dynamics', _no_dynamics, 'dynamics'),
+    s('node-named-recorder-with-record', setter('sensors', 'name', 'recorder'), 'recorder',
+      extra=('--record', 'bag')),
     s('dynamics-renamed', setter('dynamics', 'name', 'plant'), 'dynamics'),
     # -- remaps in a node's args
     s('remap-to-bad-name', _remap('acs/torque:=bad name'), 'bad name'),
@@ -233,6 +241,13 @@ CASES = [
     s('unknown-parameter', param('dynamics', 'stepp', 0.001), 'stepp', "'step'"),
     s('unknown-parameter-sensors', param('sensors', 'sensorz', ['rf']), 'sensorz'),
     s('unknown-parameter-scenario', param('scenario', 'scenario', 'x'), "'scenario'"),
+    # -- topics: one publisher and one type each
+    s('two-publishers-of-a-topic', _second_scenario, 'scenario', 'scenario2',
+      '/apcs/disturbance/torque'),
+    s('subscriber-type-differs', param('scenario', 'tick_topic', 'truth/apm'), 'truth/apm',
+      'JointState'),
+    s('tick-topic-bad-name', param('scenario', 'tick_topic', 'truth apm'), 'tick_topic',
+      'truth apm'),
     # -- the timing grid
     s('input-period-disagrees', param('dynamics', 'input_periods', [0.1, 0.02, 0.01]),
       'input_periods', 'adcs/torque'),

@@ -253,7 +253,7 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
     Raises:
         ConfigurationError: one line, naming the value and what was expected.
     """
-    from .engine import build_core, core_path
+    from .engine import build_core, check_topics, core_path
 
     if compose and engine != 'composed':
         raise ConfigurationError(f'--compose and --engine {engine}: choose one transport')
@@ -277,6 +277,9 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
         raise ConfigurationError('--only and --engine inprocess: the in-process engine runs '
                                  'every node of the system; use processes or --compose')
     record_path = _record_folder(record) if record is not None else None
+    if record_path is not None and engine != 'inprocess' and 'recorder' in names:
+        raise ConfigurationError(f"{system.path}: a node is named 'recorder', the name of the "
+                                 'node --record adds; rename it')
     _check_names(system)
     _check_params_files(system)
     _check_programs(system, engine, kept)
@@ -297,7 +300,8 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
             continue
         cores[spec.name] = build_core(system, spec, extra.get(spec.name), check_unknown=True)
         checked.append(spec.name)
-        _check_topics(system, spec, cores[spec.name], extra.get(spec.name))
+        _check_topic_names(system, spec, cores[spec.name], extra.get(spec.name))
+    check_topics(system, cores)
     if 'dynamics' in cores:
         _check_grid(system, cores)
 
@@ -442,7 +446,7 @@ def _check_programs(system: System, engine: str, kept: list[str] | None) -> None
                                      f'{spec.component!r}: no module {module!r}')
 
 
-def _check_topics(system: System, spec: NodeSpec, core, overrides) -> None:
+def _check_topic_names(system: System, spec: NodeSpec, core, overrides) -> None:
     """The topics a node's core takes and publishes (from its parameters: ``tick_topic``,
     ``input_topics``...) are ROS topic names; the parameter that gives a bad one is named."""
     for topic in (*core.inputs, *core.outputs):

@@ -110,6 +110,33 @@ def build_core(system: System, spec: NodeSpec, overrides: Mapping[str, Any] | No
     return core
 
 
+def check_topics(system: System, cores: Mapping[str, Core]) -> None:
+    """A topic has one publisher and one message type (the run's check and the engine's):
+    two publishers of one stream make its messages race, and a subscriber whose input type is
+    not its publisher's would read one type's bytes as another's (over DDS they do not match,
+    and the subscriber waits forever).
+
+    Raises:
+        ConfigurationError: naming the topic and both nodes.
+    """
+    published: dict[str, tuple[str, str]] = {}
+    for name, core in cores.items():
+        for topic, kind in core.outputs.items():
+            full = absolute(topic, system.namespace)
+            if full in published:
+                raise ConfigurationError(
+                    f'{system.path}: nodes {published[full][0]!r} and {name!r} both publish '
+                    f'{full}; expected one publisher per topic (remap one of them)')
+            published[full] = (name, kind)
+    for name, core in cores.items():
+        for topic, kind in core.inputs.items():
+            found = published.get(absolute(topic, system.namespace))
+            if found is not None and found[1] != kind:
+                raise ConfigurationError(
+                    f'{system.path}: node {name!r} takes {absolute(topic, system.namespace)} '
+                    f'as {kind}, but {found[0]!r} publishes {found[1]} on it')
+
+
 def absolute(topic: str, namespace: str) -> str:
     return topic if topic.startswith('/') else f'{namespace.rstrip("/")}/{topic}'
 
@@ -175,7 +202,7 @@ class Engine:
                 self._subscribers.setdefault(absolute(topic, namespace), []).append((core, topic))
         self._names = {core: {topic: absolute(topic, namespace) for topic in core.outputs}
                        for core in self.cores.values()}
-        self._check_types(namespace)
+        check_topics(system, self.cores)
         self._queue: deque = deque()
         self.delivered = 0
         self._offset = 0.0            # virtual wall clock = real + offset
@@ -187,21 +214,6 @@ class Engine:
                         for core in self.cores.values()}
         if record is not None:
             self._open_bag(Path(record), storage, writer)
-
-    def _check_types(self, namespace: str) -> None:
-        """A topic has one message type: a subscriber whose input type is not its
-        publisher's would read one type's bytes as another's (over DDS they do not match)."""
-        published = {}
-        for name, core in self.cores.items():
-            for topic, kind in core.outputs.items():
-                published[absolute(topic, namespace)] = (name, kind)
-        for name, core in self.cores.items():
-            for topic, kind in core.inputs.items():
-                found = published.get(absolute(topic, namespace))
-                if found is not None and found[1] != kind:
-                    raise ConfigurationError(
-                        f'{self.system.path}: node {name!r} takes {absolute(topic, namespace)} '
-                        f'as {kind}, but {found[0]!r} publishes {found[1]} on it')
 
     def _open_bag(self, path: Path, storage: str, writer: str) -> None:
         from apcs_bags.bag import BagWriter
