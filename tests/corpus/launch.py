@@ -27,6 +27,11 @@ def _record_under_a_file(folder: Path) -> list[str]:
     return ['ets6', '--check', '--record', str(folder / 'file' / 'bag')]
 
 
+def _record_a_file(folder: Path) -> list[str]:
+    (folder / 'bag').write_text('')
+    return ['ets6', '--check', '--record', str(folder / 'bag')]
+
+
 def _system_is_a_directory(folder: Path) -> list[str]:
     (folder / 'sys.yaml').mkdir()
     return [str(folder / 'sys.yaml'), '--check']
@@ -91,12 +96,13 @@ CASES = [
     c('storage-unknown', ['--storage', 'csv', '--record', 'bag'], '--storage', 'csv'),
     # --record
     c('record-proc', ['--record', '/proc/x'], '--record', '/proc/x'),
-    c('record-parent-missing', ['--record', '/nonexistent/dir/bag'], '--record',
-      '/nonexistent/dir/bag'),
+    c('record-in-proc', ['--record', '/proc/self/x/bag'], '--record', '/proc/self/x/bag'),
+    c('record-empty', ['--record', ''], '--record'),
     case('launch/record-under-a-file', 'apcs-launch', _record_under_a_file, '--record',
          'not a folder'),
     case('launch/record-exists', 'apcs-launch', lambda f: ['ets6', '--check', '--record',
                                                            str(f)], '--record', 'exists'),
+    case('launch/record-a-file', 'apcs-launch', _record_a_file, '--record', 'exists'),
     # the system argument
     c('system-unknown-name', [], 'ets7', system='ets7'),
     c('system-missing-file', [], 'nothere.yaml', system='/nonexistent/nothere.yaml'),

@@ -20,8 +20,8 @@ naming the first thing that is wrong. It covers:
   summary as not checked;
 - the timing grid: every period a node publishes at is a multiple of the dynamics' step, and
   every input period of the dynamics equals its publisher's (``launch.derive_input_periods``);
-- ``--record``: the folder does not exist yet and its parent takes a new one
-  (``apcs_common.cliargs.new_folder``).
+- ``--record``: the folder does not exist yet, and it can be made (with its missing parents)
+  in the nearest existing folder.
 
 It starts nothing: no process, no rclpy, no DDS participant, no domain-id lease (the lease is
 taken by the launch itself, at the moment the run starts). The functions that make the plan
@@ -367,15 +367,22 @@ def _only(system: System, only: str | None) -> list[str] | None:
 
 
 def _record_folder(record: str | Path) -> Path:
-    """``--record``: a new folder, whose parent takes one (``apcs_common.cliargs``)."""
+    """``--record``: a folder that does not exist yet (a bag is never overwritten), made with
+    its missing parents where the nearest existing folder takes one
+    (``apcs_common.cliargs.output_folder``)."""
     from argparse import ArgumentTypeError
 
-    from apcs_common.cliargs import new_folder
+    from apcs_common.cliargs import output_folder
+    if not str(record):
+        raise ConfigurationError("--record '': expected a new folder")
+    path = Path(str(record)).expanduser()
+    if path.exists() or path.is_symlink():
+        raise ConfigurationError(f'--record {record}: exists already; a bag is never '
+                                 'overwritten (give a new folder)')
     try:
-        return new_folder(str(record)).absolute()
+        return output_folder(str(record)).absolute()
     except ArgumentTypeError as error:
-        raise ConfigurationError(f'--record {error} (a bag is never overwritten)'
-                                 if Path(record).exists() else f'--record {error}') from None
+        raise ConfigurationError(f'--record {error}') from None
 
 
 def _check_names(system: System) -> None:
