@@ -189,3 +189,16 @@ def test_a_part_is_not_refused_for_a_program_that_runs_elsewhere(tmp_path):
     check(system, only='dynamics,sensors,adcs,scenario')
     with pytest.raises(ConfigurationError, match='apcs-acs-on-another-host'):
         check(system)
+
+
+@pytest.mark.parametrize('name', ['ets6_quick', 'table3'])
+def test_every_installed_campaign_passes_its_check_and_runs_nothing(name, tmp_path, capsys,
+                                                                    monkeypatch):
+    from apcs_campaign import cli, execute
+    from launching import REPO
+    monkeypatch.setattr(execute, 'execute', lambda *a, **k: pytest.fail('a run started'))
+    path = REPO / 'ros2_ws' / 'config' / 'campaigns' / f'{name}.yaml'
+    assert cli.main([str(path), '--check', '--out', str(tmp_path / 'out')]) == 0
+    out, _ = capsys.readouterr()
+    assert out.startswith(f'apcs-campaign: ok: {name} ') and out.count('\n') == 1
+    assert list(tmp_path.iterdir()) == []
