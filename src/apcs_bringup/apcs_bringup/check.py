@@ -5,23 +5,25 @@ the first thing every launch does).
 and the launch's options, and either returns the :class:`Plan` every launch path runs (the
 system as it will run: ``--only`` applied, the recorder added; the parameter overrides: ``--set``
 values, the derived input periods, end_time and mode) or raises :class:`ConfigurationError`
-naming the first thing that is wrong. It covers:
+naming the first thing that is wrong. It covers (docs/SYSTEM_FILE.md lists it for users):
 
-- the run's limits: ``--duration`` finite, positive and within the lock-step's integer
-  nanosecond clock, ``--domain-id`` 0..232, the transport options together;
+- the run's limits: ``--duration`` finite, positive, at most ``lockstep.MAX_TIME_S``;
+  ``--domain-id`` 0..232; the transport options together; ``--record`` a new folder that
+  can be made;
 - ``--only`` (node names of the system) and ``--set NODE.PARAM=VALUE``;
-- ROS name rules (``apcs_common.rosnames``): the namespace, node names, and the remap rules
-  in a node's ``args``;
+- ROS name rules (``apcs_common.rosnames``): the namespace, node and container names, the
+  remap rules in a node's ``args``, every topic a core takes or publishes, parameter names;
 - every params file has a section for its node (a file whose top key names another node
   would be ignored by rcl);
+- what starts each node is there (its executable, or its component's module);
 - every node with a pure core: the core is built from the parameters it would get, so its own
   rules apply (names, types, ranges), and a parameter it does not declare is refused with the
   closest declared name; a node without a pure core (a user's own ROS node) is named in the
   summary as not checked;
-- the timing grid: every period a node publishes at is a multiple of the dynamics' step, and
-  every input period of the dynamics equals its publisher's (``launch.derive_input_periods``);
-- ``--record``: the folder does not exist yet, and it can be made (with its missing parents)
-  in the nearest existing folder.
+- topics: one publisher each, one type (``engine.check_topics``);
+- the timing grid: every period a node publishes at is a multiple of the dynamics' step, a
+  periodic node ticks on a multiple of each input's period, and every input period of the
+  dynamics equals its publisher's (``derive_input_periods``).
 
 It starts nothing: no process, no rclpy, no DDS participant, no domain-id lease (the lease is
 taken by the launch itself, at the moment the run starts). The functions that make the plan
