@@ -1,4 +1,5 @@
-"""apcs-launch --check: the one validation of a run, before anything starts (apcs_bringup/check.py).
+"""apcs-launch --check: the one validation of a run, before anything starts
+(apcs_bringup/check.py).
 
 The bad inputs it refuses are in the corpus (tests/corpus/system.py, launch.py, campaign.py);
 here: what it accepts, that it starts nothing, and that every launch path runs it first."""

@@ -6,7 +6,8 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
-import apcs_campaign.run  # noqa: F401 (SciPy's stats once, in the parent: the forked cases share it)
+# SciPy's stats imported once, in the parent: the forked cases share it
+import apcs_campaign.run  # noqa: F401
 import yaml
 from badinput import case
 
