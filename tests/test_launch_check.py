@@ -203,3 +203,11 @@ def test_every_installed_campaign_passes_its_check_and_runs_nothing(name, tmp_pa
     out, _ = capsys.readouterr()
     assert out.startswith(f'apcs-campaign: ok: {name} ') and out.count('\n') == 1
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_program_argument_is_not_taken_for_a_ros_argument(tmp_path):
+    def edit(data, args):
+        data['nodes'].append({'name': 'mine', 'executable': '/bin/true', 'args': args})
+    check(load_system(_system(tmp_path, lambda d: edit(d, ['-r', 'not a remap']))))
+    with pytest.raises(ConfigurationError, match="remap 'a b:=c'"):
+        check(load_system(_system(tmp_path, lambda d: edit(d, ['--ros-args', '-r', 'a b:=c']))))

@@ -212,6 +212,10 @@ CASES = [
     s('remap-digit-token', _remap('acs/torque:=acs/1torque'), 'acs/1torque'),
     s('remap-trailing-slash', _remap('acs/torque:=acs/'), 'acs/'),
     s('remap-flag-last', setter('acs', 'args', ['--ros-args', '-r']), '-r'),
+    s('param-in-args', setter('acs', 'args', ['--ros-args', '-p', 'period:=abc']),
+      'period:=abc', 'parameters'),
+    s('params-file-in-args', setter('acs', 'args', ['--ros-args', '--params-file', 'x.yaml']),
+      'x.yaml', 'params_file'),
     # -- containers
     s('containers-mapping', _containers({'all': ['dynamics', 'acs']}), 'containers', 'list'),
     s('containers-list-of-text', _containers(['dynamics']), 'containers[0]'),

@@ -397,7 +397,11 @@ def _check_names(system: System) -> None:
         if problem is not None:
             raise ConfigurationError(f'{system.path}: node name {spec.name!r} {problem} '
                                      '(ROS node name rules)')
-        for flag, rule in split(['--ros-args', *spec.args])[1]:
+        for flag, rule in split(spec.args)[1]:          # what follows a --ros-args in args
+            if flag in ('-p', '--param', '--params-file'):
+                raise ConfigurationError(
+                    f'{system.path}: node {spec.name!r}: args: {flag} {rule or ""}: give '
+                    "parameters in the node's parameters or params_file, where they are checked")
             if flag not in ('-r', '--remap'):
                 continue
             if rule is None:
