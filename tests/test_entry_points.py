@@ -30,6 +30,19 @@ def console_scripts() -> list[str]:
     return sorted(names)
 
 
+def nodes() -> set[str]:
+    """The node executables (a core each, and the recorder): they take no argument of their
+    own, so a file name is refused as the unknown option is, by the same check (one run)."""
+    return {point.name for point in importlib.metadata.entry_points(group='apcs.cores')} | {
+        'apcs-record'}
+
+
+def table() -> list[tuple[str, str]]:
+    """(script, argument kind) of every run."""
+    return [(name, kind) for name in console_scripts() for kind in ARGUMENTS
+            if not (kind == 'missing file' and name in nodes())]
+
+
 def _run(name: str, args: list[str], environment: dict) -> subprocess.CompletedProcess:
     return subprocess.run([str(BIN / name), *args], capture_output=True, text=True,
                           timeout=120, env=environment, stdin=subprocess.DEVNULL,
@@ -41,7 +54,7 @@ def results(tmp_path_factory):
     """(script, argument kind) -> CompletedProcess, every run at once on a few threads."""
     environment = dict(os.environ, ROS_DOMAIN_ID=str(domain_id()),
                        APCS_TEST_CWD=str(tmp_path_factory.mktemp('entry-points')))
-    jobs = [(name, kind) for name in console_scripts() for kind in ARGUMENTS]
+    jobs = table()
     with ThreadPoolExecutor(max_workers=4) as pool:
         done = pool.map(lambda job: _run(job[0], ARGUMENTS[job[1]][0], environment), jobs)
         return dict(zip(jobs, done))
@@ -50,10 +63,10 @@ def results(tmp_path_factory):
 def test_the_project_has_console_scripts_and_nodes_among_them():
     names = console_scripts()
     assert {'apcs-launch', 'apcs-linear', 'apcs-fe', 'apcs-dynamics', 'apcs-record'} <= set(names)
+    assert {'apcs-dynamics', 'apcs-acs', 'apcs-record'} <= nodes() <= set(names)
 
 
-@pytest.mark.parametrize('kind', ARGUMENTS)
-@pytest.mark.parametrize('name', console_scripts())
+@pytest.mark.parametrize('name, kind', table(), ids=[f'{n}-{k}' for n, k in table()])
 def test_a_console_script_ends_in_its_status_without_a_traceback(name, kind, results):
     result = results[name, kind]
     status = ARGUMENTS[kind][1]
