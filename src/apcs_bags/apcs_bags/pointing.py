@@ -189,7 +189,7 @@ def main(argv: list[str] | None = None) -> int:
                         help='folder for pointing.json, pointing.md and pointing.png')
     args = parser.parse_args(argv)
     try:
-        series = load_series(args.bag, args.namespace)
+        series = load_series(args.bag, args.namespace.rstrip('/'))   # '/': the root
         figures = pointing_figures(series)
     except (ApcsError, OSError) as exc:
         print(f'apcs-pointing: error: {exc}', file=sys.stderr)
