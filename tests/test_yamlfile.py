@@ -57,7 +57,7 @@ def test_the_project_has_yaml_files_to_compare():
 def test_a_one_kilobyte_alias_bomb_is_refused_naming_aliases(load):
     text = bomb(9)                               # 9**10 = 3.5e9 nodes once expanded
     assert len(text) < 1024
-    with pytest.raises(YamlLimitError, match='aliases are expanded'):
+    with pytest.raises(YamlLimitError, match='aliases expand to more than'):
         load(text)
 
 
@@ -73,6 +73,14 @@ def test_a_bomb_just_under_the_node_bound_loads_and_one_level_more_is_refused(lo
     assert expanded > yamlfile.MAX_NODES
     with pytest.raises(YamlLimitError, match=str(yamlfile.MAX_NODES)):
         load(bomb(6))
+
+
+def test_the_node_bound_counts_the_nodes_aliases_add_not_the_nodes_written(load, monkeypatch):
+    monkeypatch.setattr(yamlfile, 'MAX_NODES', 1000)
+    rows = ', '.join(['[' + ', '.join(['1.0'] * 50) + ']'] * 50)   # 2551 nodes, written
+    assert len(load(f'm: [{rows}]\nn: &n [1, 2]\no: *n\n')['m']) == 50
+    with pytest.raises(YamlLimitError, match='more than 1000 nodes'):
+        load(f'm: &m [{rows}]\no: *m\n')             # the alias adds 2551
 
 
 def test_more_aliases_than_the_bound_are_refused(load):

@@ -3,9 +3,9 @@
 
 :func:`loads` parses a text as YAML with these rules (docs/SYSTEM_FILE.md, "YAML files"):
 
-- at most :data:`MAX_ALIASES` alias dereferences (``*name``) and :data:`MAX_NODES` nodes once
-  every alias is expanded (a 1 KB "billion laughs" file expands to 10^9 nodes), and nesting
-  at most :data:`MAX_DEPTH` deep (no RecursionError);
+- at most :data:`MAX_ALIASES` alias dereferences (``*name``), which add at most
+  :data:`MAX_NODES` nodes once expanded (a 1 KB "billion laughs" file expands to 10^9 nodes),
+  and nesting at most :data:`MAX_DEPTH` deep (no RecursionError);
 - a key given twice in one mapping is refused, with its line (PyYAML keeps the last);
 - plain scalars are read as YAML 1.2's core schema reads them: ``true``/``false`` are the only
   booleans, ``1e-3`` is a number; a plain scalar that YAML 1.1 (PyYAML, rcl) and YAML 1.2 read
@@ -42,7 +42,7 @@ from .errors import ConfigurationError
 from .resources import locate
 
 MAX_ALIASES = 1000          # alias dereferences in one document
-MAX_NODES = 1_000_000       # nodes of a document with every alias expanded
+MAX_NODES = 1_000_000       # nodes that a document's aliases add once expanded
 MAX_DEPTH = 64              # nesting of sequences and mappings
 MAX_BYTES = 16 * 2**20      # size of a file [bytes]
 
@@ -129,7 +129,8 @@ class _Composer(Composer):
     def compose_document(self):
         self._aliases = 0
         node = super().compose_document()
-        _check_expanded(node)
+        if self._aliases:
+            _check_expanded(node)
         return node
 
     def compose_node(self, parent, index):
@@ -153,8 +154,9 @@ class _Composer(Composer):
 
 
 def _check_expanded(root) -> None:
-    """Refuse a document whose nodes, every alias expanded, are more than MAX_NODES (an
-    alias bomb: a few aliases, each of the one before, multiply)."""
+    """Refuse a document whose aliases, once expanded, add more than MAX_NODES nodes to the
+    ones written (an alias bomb: a few aliases, each of the one before, multiply). A large
+    file without aliases (an FE mass matrix) is bounded by MAX_BYTES alone."""
     if root is None:
         return
     sizes: dict[int, int] = {}
@@ -180,10 +182,12 @@ def _check_expanded(root) -> None:
             continue
         open_.discard(id(node))
         total = 1 + sum(sizes.get(id(child), 0) for child in children)
-        if total > MAX_NODES:
-            raise YamlLimitError(f'line {node.start_mark.line + 1}: more than {MAX_NODES} '
-                                 'nodes once its aliases are expanded; expected fewer (an '
-                                 'alias bomb?)')
+        # the expanded size of the whole is at least total + the nodes not yet sized: the
+        # aliases add at least total - len(sizes) nodes
+        if total - len(sizes) > MAX_NODES:
+            raise YamlLimitError(f'line {node.start_mark.line + 1}: its aliases expand to '
+                                 f'more than {MAX_NODES} nodes; expected fewer (an alias '
+                                 'bomb?)')
         sizes[id(node)] = total
 
 
