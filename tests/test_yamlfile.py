@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import time
 from pathlib import Path
 
@@ -242,3 +243,16 @@ def test_a_yaml_error_is_one_line_with_line_and_column(tmp_path):
     with pytest.raises(ConfigurationError) as caught:
         read_mapping(path)
     assert '\n' not in str(caught.value) and 'line ' in str(caught.value)
+
+
+def test_no_module_of_the_project_reads_yaml_but_through_the_loader():
+    """One home: every YAML text the project reads goes through apcs_common.yamlfile (its
+    limits and rules); PyYAML's own loaders are for nothing but dumping."""
+    pattern = re.compile(r'yaml\.(?:safe_load|load|load_all|safe_load_all|full_load|unsafe_load)'
+                         r'\(|yaml\.(?:C?SafeLoader|C?FullLoader|C?Loader|C?UnsafeLoader)\b')
+    offenders = [f'{path.relative_to(ROOT)}:{number}'
+                 for path in sorted((ROOT / 'src').rglob('*.py'))
+                 if path.name != 'yamlfile.py'
+                 for number, line in enumerate(path.read_text(encoding='utf-8').splitlines(), 1)
+                 if pattern.search(line)]
+    assert offenders == []
