@@ -15,7 +15,9 @@ The value of a topic at time t is the sum of its active events: a step holds its
 ``start`` on, a pulse between ``start`` and ``start + duration``, a chirp is
 amplitude * sin(2 pi (f0 tau + (f1 - f0) tau^2 / (2 duration))), tau = t - start, a linear
 frequency sweep from f0 to f1 [Hz] over its duration. Angles may be given in deg (converted to
-rad); everything else in SI.
+rad); everything else in SI. ``events`` is required: ``events: []`` for a scenario without
+events (a file cut before its events must not read as one). Every number is a YAML number:
+text (``start: "1.0"``) and booleans are refused (``apcs_common.numbers``).
 """
 
 from __future__ import annotations
