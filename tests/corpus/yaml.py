@@ -250,6 +250,11 @@ MUTATIONS = (
              _names('mapping', 'text')),
     Mutation('top-level-number', _bytes(lambda k, t: b'42\n'),
              _names('mapping', 'number')),
+    Mutation('only-a-document-marker', _bytes(lambda k, t: b'---\n'),
+             _names('mapping', 'nothing')),
+    Mutation('top-level-null', _bytes(lambda k, t: b'~\n'), _names('mapping', 'nothing')),
+    Mutation('a-python-object-tag', _text(lambda k, t: _in_text_field(
+        t, '!!python/object/apply:os.system ["echo owned"]')), _names('python/object')),
     Mutation('unclosed-flow-list', _text(lambda k, t: t + 'extra: [1, 2\n'),
              _names('not valid YAML', 'line')),
     Mutation('tab-indentation', _text(lambda k, t: t + 'extra:\n\tkey: 1\n'),

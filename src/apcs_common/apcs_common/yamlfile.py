@@ -319,5 +319,5 @@ def read_text(path: Path, what: str = 'file',
 
 def _kind(value: Any) -> str:
     names = {list: 'a list', str: 'text', int: 'a number', float: 'a number',
-             bool: 'a boolean'}
+             bool: 'a boolean', type(None): 'nothing (null)'}
     return names.get(type(value), type(value).__name__)
