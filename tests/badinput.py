@@ -46,6 +46,8 @@ from launching import executable
 CLASSES = ('error', 'traceback', 'hang', 'accepted', 'unclear')
 MEMORY_LIMIT = 1536 * 2**20          # address space of a case's child [bytes]
 EXIT_IN_CHILD_FAILURE = 121          # the harness itself failed in the child
+PRELOADED = ('numpy', 'scipy.linalg', 'yaml', 'apcs_dynamics.core', 'apcs_bringup.check',
+             'apcs_bringup.engine')
 
 
 @dataclass(frozen=True)
@@ -245,6 +247,8 @@ def run_all(cases: list[Case], root: Path, parallel: int = 2,
             report: Callable[[Outcome], None] | None = None) -> dict[str, Outcome]:
     """Run ``cases`` (at most ``parallel`` at once), each in ``root/<index>``; id -> Outcome."""
     functions = {name: entry_function(name) for name in {c.entry for c in cases}}
+    for module in PRELOADED:           # imported once here rather than in every child
+        importlib.import_module(module)
     pending = list(enumerate(cases))
     running: list[Running] = []
     outcomes: dict[str, Outcome] = {}
