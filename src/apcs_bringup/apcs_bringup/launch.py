@@ -237,7 +237,7 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
         for label, command in commands:
             processes.append(Process(label, command, env, fatal,
                                      READY if label == WATCH else None,
-                                     runner=label in runners))
+                                     runner=label in runners or label == WATCH))
             if label == WATCH and not _ready(processes[-1], stop):
                 if stop.is_set():
                     raise _RunOver

@@ -14,6 +14,7 @@ other launch may start later); Ctrl-C or SIGTERM stops it as any node.
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 
@@ -26,6 +27,11 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     namespace, name = argv[0], argv[1]
     gone_s = float(argv[2]) if len(argv) > 2 else GONE_S
+    # apcs-launch starts it with SIGINT and SIGTERM blocked (as the nodes): a stop that came
+    # while Python started waits for this handler, and ends it quietly while rclpy loads
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, lambda *_: sys.exit(0))
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, (signal.SIGINT, signal.SIGTERM))
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
