@@ -86,13 +86,29 @@ def launch(system: Path, *args: str, record: Path | None = None, timeout: float 
         command += ['--record', str(record)]
     env = dict(os.environ)
     env.pop('ROS_DOMAIN_ID', None)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, env=env, stdin=subprocess.DEVNULL)
     try:
-        result = subprocess.run(command, capture_output=True, text=True, timeout=timeout,
-                                env=env, stdin=subprocess.DEVNULL)
-    except subprocess.TimeoutExpired as exc:
+        stdout, stderr = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        stdout, stderr = stop(process)
         raise AssertionError(f'apcs-launch did not finish within {timeout} s:\n'
-                             f'{(exc.stdout or b"")[-4000:]!r}') from None
-    return Run(result.returncode, result.stdout + result.stderr, record)
+                             f'{(stdout + stderr)[-4000:]}') from None
+    return Run(process.returncode, stdout + stderr, record)
+
+
+def stop(process: subprocess.Popen, grace: float = 20) -> tuple[str, str]:
+    """Stop an apcs-launch as a user would, so that it stops its nodes (each in a session of
+    its own: a SIGKILL of the launcher alone would leave them running): SIGINT, then SIGKILL
+    after ``grace`` seconds. Its remaining output (stdout, stderr; text or None)."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+    try:
+        stdout, stderr = process.communicate(timeout=grace)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        stdout, stderr = process.communicate()
+    return stdout or '', stderr or ''
 
 
 def read_bag(path: Path) -> dict[str, list]:

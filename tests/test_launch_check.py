@@ -158,7 +158,7 @@ def test_a_part_without_the_dynamics_ends_when_the_dynamics_has_ended():
     it used to run until Ctrl-C; it ends with status 0 once the dynamics' /clock has gone."""
     import os
 
-    from launching import BIN, domain_id
+    from launching import BIN, domain_id, stop
     domain = str(domain_id())
     env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
     launcher = str(BIN / 'apcs-launch')
@@ -172,12 +172,10 @@ def test_a_part_without_the_dynamics_ends_when_the_dynamics_has_ended():
         try:
             output, _ = part.communicate(timeout=60)
         except subprocess.TimeoutExpired:
-            part.kill()
-            output = 'still running 60 s after the dynamics ended\n' + part.communicate()[0]
+            output = 'still running 60 s after the dynamics ended\n' + stop(part)[0]
     finally:
         if part.poll() is None:
-            part.kill()
-            part.communicate()
+            stop(part)
     assert dynamics.returncode == 0, dynamics.stdout[-2000:] + output[-2000:]
     assert part.returncode == 0, output[-2000:]
     assert 'the dynamics (run elsewhere) has ended' in output
