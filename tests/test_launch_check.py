@@ -56,6 +56,8 @@ print(json.dumps({'codes': codes, 'modules': sorted(m for m in sys.modules
 
 def test_the_check_starts_no_process_loads_no_rclpy_and_takes_no_lease(tmp_path):
     import psutil
+    # children of earlier tests (multiprocessing's resource tracker lives as long as we do)
+    before = set(psutil.Process().children(recursive=True))
     result = subprocess.run([sys.executable, '-c', PROBE, *launch.ENGINES], cwd=tmp_path,
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
@@ -63,7 +65,7 @@ def test_the_check_starts_no_process_loads_no_rclpy_and_takes_no_lease(tmp_path)
     assert report['codes'] == [0] * (len(launch.ENGINES) + 1), result.stdout
     assert report['modules'] == []          # no rclpy: no context, no DDS participant
     assert not (tmp_path / 'bag').exists()
-    assert psutil.Process().children(recursive=True) == []
+    assert set(psutil.Process().children(recursive=True)) - before == set()
 
 
 @pytest.mark.parametrize('engine', launch.ENGINES)

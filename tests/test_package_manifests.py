@@ -79,7 +79,14 @@ PYTHON_LIBRARIES = {
     'yaml': 'python3-yaml',
     'matplotlib': 'python3-matplotlib',
     'rosbags': 'python3-rosbags-pip',
+    # rosbags' own requirements (its metadata: Requires lz4, backports.zstd, ...), installed
+    # by the rosbags pip rule; apcs_bags.integrity decompresses chunks with the same libraries
+    'lz4': 'python3-rosbags-pip',
+    'backports': 'python3-rosbags-pip',
 }
+
+# standard library modules of a later Python than sys.stdlib_module_names knows here
+STDLIB_LATER = {'compression'}     # Python 3.14 (compression.zstd); before it, backports.zstd
 
 # Libraries without a rosdep key: not in rosdep/python.yaml (no python3-<name> nor
 # python3-<name>-pip key: python3-dask, python3-distributed, python3-pyarrow,
@@ -271,7 +278,8 @@ def package_needs(package: str) -> Needs:
     uses = package_uses(package)
     needs = Needs()
     for module, where in uses.modules.items():
-        if module == package or module == '__future__' or module in sys.stdlib_module_names:
+        if (module == package or module == '__future__' or module in sys.stdlib_module_names
+                or module in STDLIB_LATER):
             continue
         if module in PACKAGES or module in ROS_PACKAGES:
             needs.keys.setdefault(module, where)

@@ -7,6 +7,7 @@
   <maintainer email="apcs-dev@example.org">apcs developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>apcs_common</exec_depend>
   <exec_depend>apcs_dynamics</exec_depend>
 
   <exec_depend>python3-numpy</exec_depend>
