@@ -274,4 +274,7 @@ CASES = [
         'gyro.period', '1e+300'),
     exe('exe-acs-params-file-unknown-key', 'apcs-acs', _acs_params_file_with_a_typo,
         "'max_hld'", "'max_hold'"),
+    exe('exe-recorder-unknown-storag', 'apcs-record',
+        lambda folder: ['-p', f'output:={folder / "bag"}', '-p', 'storag:=mcap'],
+        "'storag'", "'storage'"),
 ]

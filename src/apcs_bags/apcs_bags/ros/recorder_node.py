@@ -129,8 +129,10 @@ class RecorderNode(BusNode):
         self._bag = None                      # none yet: a refused node has nothing to close
         self._headerless: dict[str, tuple[int, deque]] = {}   # topic -> (count, waiting)
         try:
+            params = NodeParameters(self)
             output, storage, writer, every, expected = recorder_settings(
-                NodeParameters(self), self.get_name(), self.get_namespace())
+                params, self.get_name(), self.get_namespace())
+            params.check_unknown()         # a misspelled name, refused as by the other nodes
         except ApcsError as exc:
             raise NodeConfigurationError(self, exc) from None
         if writer == 'auto':
