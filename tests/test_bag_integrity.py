@@ -95,6 +95,15 @@ def test_a_bag_of_the_bag_writer_passes_with_the_counts_written(run_bag):
     assert check_bag(run_bag / 'run.mcap').topics == checked.topics
 
 
+def test_a_metadata_yaml_without_a_final_newline_as_rosbag2_writes_it_passes(run_bag, tmp_path):
+    # rosbag2 writes metadata.yaml with yaml-cpp, which ends the file without a newline
+    bag = copy(run_bag, tmp_path)
+    metadata = bag / 'metadata.yaml'
+    metadata.write_text(metadata.read_text().rstrip('\n'))
+    assert not metadata.read_text().endswith('\n')
+    assert check_bag(bag).topics == check_bag(run_bag).topics
+
+
 def test_every_crc_of_a_bag_writer_bag_is_written_and_agrees_with_zlib_and_the_mcap_library(
         run_bag):
     mcap = run_bag / 'run.mcap'

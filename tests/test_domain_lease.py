@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import re
 import socket
+import stat
 import subprocess
 import sys
 import threading
@@ -22,7 +23,7 @@ from pathlib import Path
 import pytest
 
 from apcs_common.errors import ConfigurationError
-from apcs_common.lease import TESTS, discovery_port, lease
+from apcs_common.lease import TESTS, discovery_port, lease, lease_folder
 from apcs_common.ros.foreign import ForeignWatch, Graph, intruders
 from launching import BIN, REPO, domain_id, read_bag, write_system
 
@@ -386,3 +387,21 @@ def test_a_part_of_a_system_given_no_id_leases_one_and_a_part_given_one_joins_it
         assert domain_for(part, first) == (first, None)     # its other part joins it
     finally:
         held.release()
+
+
+def test_the_lease_folder_and_files_are_shared_by_every_user_of_the_host(own_folder, tmp_path):
+    """Made as /tmp is (1777) and 0666 whatever the umask, so that a second user's run can
+    lock the ids a first user's made; a file that cannot be opened counts as held."""
+    old = os.umask(0o077)
+    try:
+        with lease(None, candidates=range(210, 212)) as taken:
+            folder = lease_folder()
+            assert stat.S_IMODE(folder.stat().st_mode) == 0o1777
+            assert stat.S_IMODE(folder.parent.stat().st_mode) == 0o1777
+            assert stat.S_IMODE((folder / f'{taken.domain_id}.lock').stat().st_mode) == 0o666
+    finally:
+        os.umask(old)
+    (folder / '211.lock').unlink(missing_ok=True)
+    (folder / '211.lock').mkdir()                 # cannot be opened, even by root
+    with pytest.raises(ConfigurationError, match=r'211 is leased .*cannot be opened'):
+        lease(211)

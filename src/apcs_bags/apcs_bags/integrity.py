@@ -841,7 +841,8 @@ def _intact_mcap(bag: Path) -> str:
 
 def _metadata(metadata: Path) -> dict:
     """rosbag2_bagfile_information of a metadata.yaml, its keys and their types checked."""
-    document = read_mapping(metadata, 'bag metadata file', BagError)
+    # rosbag2 (yaml-cpp) writes it without a final newline; a cut is found against the files
+    document = read_mapping(metadata, 'bag metadata file', BagError, written_by_program=True)
     info = document.get('rosbag2_bagfile_information')
     where = f'{metadata}: rosbag2_bagfile_information'
     if not isinstance(info, dict):

@@ -127,11 +127,33 @@ def lock_holder(path: Path, written: str) -> int | None:
     return None
 
 
+def _shared_folder() -> Path:
+    """The lease folder, made if need be as /tmp is (every user writes, sticky), since every
+    user's runs share the host's domains."""
+    folder = lease_folder()
+    try:
+        for part in (folder.parent, folder):
+            if not part.is_dir():
+                part.mkdir(parents=True, exist_ok=True)
+                if part.stat().st_uid == os.getuid():
+                    os.chmod(part, 0o1777)
+    except OSError as exc:
+        raise ConfigurationError(f'domain-id leases: cannot make {folder}: '
+                                 f'{exc.strerror or exc}; set APCS_LEASE_DIR to a folder '
+                                 'every user of this host can write') from None
+    return folder
+
+
 def _try(domain_id: int, suffix: str = 'lock'):
     """The open, locked file of ``domain_id``, or the pid that holds it (a string)."""
-    folder = lease_folder()
-    folder.mkdir(parents=True, exist_ok=True)
-    handle = open(folder / f'{domain_id}.{suffix}', 'a+', encoding='utf-8')
+    path = _shared_folder() / f'{domain_id}.{suffix}'
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as exc:            # a file another user made without write access for us
+        return f'unknown: {path} cannot be opened ({exc.strerror or exc})'
+    if os.fstat(fd).st_uid == os.getuid():
+        os.fchmod(fd, 0o666)          # whatever the umask: another user may lock it later
+    handle = os.fdopen(fd, 'r+', encoding='utf-8')
     try:
         fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:

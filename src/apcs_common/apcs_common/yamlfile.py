@@ -249,9 +249,14 @@ def describe(exc: yaml.YAMLError) -> str:
 
 
 def read_mapping(path: str | Path, what: str = 'file',
-                 error: type[Exception] = ConfigurationError) -> dict[str, Any]:
-    """The top-level mapping of a YAML file; ``what`` names the file's kind in messages."""
-    return _read(path, what, error, mapping=True)
+                 error: type[Exception] = ConfigurationError,
+                 written_by_program: bool = False) -> dict[str, Any]:
+    """The top-level mapping of a YAML file; ``what`` names the file's kind in messages.
+
+    ``written_by_program``: a file a program writes (a bag's metadata.yaml: rosbag2 writes it
+    with yaml-cpp, which ends it without a newline), whose completeness its reader checks
+    otherwise; the final-newline rule of hand-written files does not apply."""
+    return _read(path, what, error, mapping=True, final_newline=not written_by_program)
 
 
 def read_document(path: str | Path, what: str = 'file',
@@ -261,7 +266,7 @@ def read_document(path: str | Path, what: str = 'file',
     return _read(path, what, error, mapping=False)
 
 
-def _read(path, what, error, mapping: bool) -> Any:
+def _read(path, what, error, mapping: bool, final_newline: bool = True) -> Any:
     try:
         path = locate(path)
     except ConfigurationError as exc:
@@ -271,7 +276,7 @@ def _read(path, what, error, mapping: bool) -> Any:
                                for line in text.splitlines()):
         kind = 'empty' if not text.strip() else 'only comments'
         raise error(f'{path}: the {what} is {kind}; expected a YAML mapping')
-    if not text.endswith(('\n', '\r')):
+    if final_newline and not text.endswith(('\n', '\r')):
         raise error(f'{path}: the {what} ends in the middle of a line (no final newline): '
                     'cut short? Expected a complete file, every line ending with a newline')
     try:
