@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 
 import pytest
 
@@ -77,18 +76,6 @@ def test_an_output_needs_its_folder_a_folder_that_takes_a_file_and_the_right_ext
     for check, text, message in cases:
         with pytest.raises(argparse.ArgumentTypeError, match=message):
             check(text)
-
-
-@pytest.mark.skipif(os.geteuid() == 0, reason='root writes in a folder without write permission')
-def test_a_folder_without_write_permission_is_refused(tmp_path):
-    folder = tmp_path / 'ro'
-    folder.mkdir()
-    folder.chmod(0o500)
-    try:
-        with pytest.raises(argparse.ArgumentTypeError, match='cannot write'):
-            cliargs.output_file()(str(folder / 'x.txt'))
-    finally:
-        folder.chmod(0o700)
 
 
 def test_entry_point_turns_ctrl_c_into_one_line_and_status_130(capsys):

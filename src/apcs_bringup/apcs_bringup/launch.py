@@ -41,6 +41,7 @@ import threading
 import time
 from pathlib import Path
 
+from apcs_common.cliargs import entry_point
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
 from apcs_common.errors import ApcsError, ConfigurationError
 from apcs_common.resources import find_executable, system_file
@@ -235,9 +236,15 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
     status = 0
     try:
         for label, command in commands:
-            processes.append(Process(label, command, env, fatal,
-                                     READY if label == WATCH else None,
-                                     runner=label in runners or label == WATCH))
+            try:
+                processes.append(Process(label, command, env, fatal,
+                                         READY if label == WATCH else None,
+                                         runner=label in runners or label == WATCH))
+            except OSError as exc:      # e.g. a script without its #! line (ENOEXEC)
+                print(f'[apcs-launch] error: {label}: cannot start {command[0]}: '
+                      f'{exc.strerror or exc}', flush=True)
+                status = EXIT_NODE_FAILED
+                raise _RunOver from None
             if label == WATCH and not _ready(processes[-1], stop):
                 if stop.is_set():
                     raise _RunOver
@@ -373,6 +380,7 @@ def _stop(processes: list[Process]) -> None:
             time.sleep(0.05)
 
 
+@entry_point('apcs-launch')
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog='apcs-launch', description=__doc__.split('\n')[0])
     parser.add_argument('system', help='system description: a YAML file, or the name of an '

@@ -304,10 +304,10 @@ def entry_point(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]
             except BrokenPipeError:
                 try:                             # no second error when Python flushes stdout
                     os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-                except (OSError, ValueError):
-                    pass
+                except (OSError, ValueError):    # no descriptor to replace: drop the stream
+                    sys.stdout = open(os.devnull, 'w')
                 return 1
-            except Exception:
+            except (ImportError, SystemError):   # an interrupt inside an extension's import
                 if not received:
                     raise
                 print(f'{prog}: interrupted', file=sys.stderr, flush=True)
