@@ -636,3 +636,22 @@ def test_the_entry_point_prints_one_line_and_no_traceback(beam_run, tmp_path):
     assert done.returncode == 2 and 'Traceback' not in done.stderr
     assert done.stderr.startswith('usage:'), done.stderr   # argparse: usage, one error line
     assert done.stderr.strip().splitlines()[-1].endswith('missing.op2: no such file')
+
+
+def test_a_deck_whose_bulk_data_is_in_an_included_file_is_read_as_the_whole_deck(tmp_path):
+    """A main deck that ends in INCLUDE 'bulk.bdf' (ENDDATA in the included file, as FEMAP
+    and Patran split decks) is not refused as cut short; without the INCLUDE it is."""
+    whole = nastran_plate_deck(tmp_path / 'whole.bdf', nx=2, ny=1, modes=2)[0]
+    head, begin, bulk = whole.read_text().partition('BEGIN BULK\n')
+    assert begin and 'ENDDATA' in bulk
+    (tmp_path / 'bulk.bdf').write_text(bulk)
+    main = tmp_path / 'main.bdf'
+    main.write_text(f"{head}{begin}INCLUDE 'bulk.bdf'\n")
+    reference = read_deck(whole)
+    model = read_deck(main)
+    assert sorted(model.nodes) == sorted(reference.nodes) and len(model.nodes) == 6
+    assert sorted(model.elements) == sorted(reference.elements)
+    cut = tmp_path / 'cut.bdf'
+    cut.write_text(head + begin + bulk.replace('ENDDATA', '$'))
+    with pytest.raises(FEDataError, match=r'cut\.bdf: no ENDDATA after BEGIN BULK'):
+        read_deck(cut)

@@ -129,7 +129,7 @@ def read_deck(path: Path):
     if not path.is_file():
         raise FEDataError(f'{path}: no such file (expected a NASTRAN bulk data deck)')
     bulk = _has_bulk_header(path)
-    if bulk and not _ends_with_enddata(path):
+    if bulk and _cut_short(path):
         raise FEDataError(f'{path}: no ENDDATA after BEGIN BULK: the deck is cut short '
                           '(truncated file?)')
     model = BDF(log=_logger())
@@ -148,12 +148,16 @@ def _has_bulk_header(path: Path) -> bool:
         return any(line.upper().startswith('BEGIN') for line in handle)
 
 
-def _ends_with_enddata(path: Path) -> bool:
-    """Whether the last card of the deck is ENDDATA (comments and blank lines after it)."""
+def _cut_short(path: Path) -> bool:
+    """Whether the last card of the deck is not ENDDATA (comments and blank lines after it),
+    in a deck without INCLUDE cards: an included file may hold the ENDDATA (a main deck that
+    ends in INCLUDE 'bulk.bdf'), and pyNastran reads the included files."""
     with open(path, errors='replace') as handle:
         cards = [line.strip().upper() for line in handle
                  if line.strip() and not line.lstrip().startswith('$')]
-    return bool(cards) and cards[-1].startswith('ENDDATA')
+    if any(card.startswith('INCLUDE') for card in cards):
+        return False
+    return not cards or not cards[-1].startswith('ENDDATA')
 
 
 def _first_line(exc: BaseException) -> str:
