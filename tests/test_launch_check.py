@@ -211,3 +211,38 @@ def test_a_program_argument_is_not_taken_for_a_ros_argument(tmp_path):
     check(load_system(_system(tmp_path, lambda d: edit(d, ['-r', 'not a remap']))))
     with pytest.raises(ConfigurationError, match="remap 'a b:=c'"):
         check(load_system(_system(tmp_path, lambda d: edit(d, ['--ros-args', '-r', 'a b:=c']))))
+
+
+@pytest.mark.parametrize('engine', launch.ENGINES)
+def test_a_parameter_rclpy_declares_on_every_node_is_not_unknown(engine, capsys):
+    """``start_type_description_service`` (rclpy 7) and ``use_sim_time``: as under rclpy,
+    where the node has them (``params.ROS_KEYS``, also core_node's exemption)."""
+    for name in ('start_type_description_service=false', 'use_sim_time=true'):
+        assert launch.main(['ets6', '--check', '--engine', engine, '--set', f'acs.{name}']) \
+            == 0, capsys.readouterr().err
+    capsys.readouterr()
+
+
+def test_a_user_node_takes_the_parameter_names_rcl_reads_and_its_own_ros_arguments(tmp_path):
+    """QoS overrides (a '/' in a part) in ``parameters`` and --set, and -p in ``args`` of a
+    node without a pure core (apcs does not check its parameters); -p in the args of a node
+    whose parameters are checked is still refused, and so is a name rcl does not read."""
+    def edit(data, args=('--ros-args', '-p', 'rate:=10')):
+        data['nodes'].append({'name': 'mine', 'executable': '/bin/true', 'args': list(args),
+                              'parameters': {'qos_overrides': {'/chatter': {
+                                  'publisher': {'depth': 5}}}}})
+    system = load_system(_system(tmp_path, edit))
+    assert system.node('mine').parameters == {'qos_overrides./chatter.publisher.depth': 5}
+    plan = check(system, sets=['mine.qos_overrides./chatter.subscription.depth=3'])
+    assert plan.unchecked == ('mine',)
+    assert plan.extra['mine'] == {'qos_overrides./chatter.subscription.depth': '3'}
+    with pytest.raises(ConfigurationError, match=r"parameter name 'gains\.0\.kp' has a part "
+                                                 'that starts with a digit'):
+        check(system, sets=['mine.gains.0.kp=1'])
+
+    def acs_args(data):
+        edit(data)
+        next(n for n in data['nodes'] if n['name'] == 'acs')['args'] = ['--ros-args', '-p',
+                                                                       'period:=0.1']
+    with pytest.raises(ConfigurationError, match=r"node 'acs': args: -p period:=0\.1"):
+        check(load_system(_system(tmp_path, acs_args)))

@@ -12,7 +12,9 @@ naming the first thing that is wrong. It covers (docs/SYSTEM_FILE.md lists it fo
   can be made;
 - ``--only`` (node names of the system) and ``--set NODE.PARAM=VALUE``;
 - ROS name rules (``apcs_common.rosnames``): the namespace, node and container names, the
-  remap rules in a node's ``args``, every topic a core takes or publishes, parameter names;
+  remap rules in a node's ``args``, every topic a core takes or publishes, parameter names
+  (rcl's rule of ``-p``); no ``-p`` or ``--params-file`` in the ``args`` of a node with a
+  pure core (they would bypass the check of its parameters);
 - every params file has a section for its node (a file whose top key names another node
   would be ignored by rcl);
 - what starts each node is there (its executable, or its component's module);
@@ -45,9 +47,10 @@ from apcs_common.lockstep import MAX_TIME_S, NS_PER_S, seconds_to_ns
 from apcs_common.params import resolve, ros_parameters
 from apcs_common.resources import find_executable
 from apcs_common.rosargs import split
-from apcs_common.rosnames import namespace_problem, node_name_problem, topic_problem
+from apcs_common.rosnames import (namespace_problem, node_name_problem, parameter_name_problem,
+                                   topic_problem)
 
-from .system import PARAMETER_NAME, NodeSpec, System
+from .system import NodeSpec, System
 
 ENGINES = ('processes', 'composed', 'inprocess')
 DOMAIN_IDS = (0, 232)
@@ -346,9 +349,10 @@ def _overrides(system: System, sets) -> dict[str, dict[str, str]]:
         if node not in names:
             raise ConfigurationError(f'--set {item!r}: no node {node!r} in {system.path} '
                                      f'(nodes: {", ".join(names)})')
-        if not PARAMETER_NAME.match(param):
-            raise ConfigurationError(f"--set {item!r}: parameter name {param!r}: expected "
-                                     "letters, digits and '_', parts joined by '.'")
+        problem = parameter_name_problem(param)
+        if problem is not None:
+            raise ConfigurationError(f'--set {item!r}: parameter name {param!r} {problem} '
+                                     '(ROS parameter name rules)')
         extra.setdefault(node, {})[param] = value
     return extra
 
@@ -388,6 +392,7 @@ def _record_folder(record: str | Path) -> Path:
 
 
 def _check_names(system: System) -> None:
+    from .engine import core_path
     problem = namespace_problem(system.namespace)
     if problem is not None:
         raise ConfigurationError(f'{system.path}: namespace {system.namespace!r} {problem} '
@@ -397,8 +402,9 @@ def _check_names(system: System) -> None:
         if problem is not None:
             raise ConfigurationError(f'{system.path}: node name {spec.name!r} {problem} '
                                      '(ROS node name rules)')
+        checked = core_path(spec) is not None           # its parameters are checked here
         for flag, rule in split(spec.args)[1]:          # what follows a --ros-args in args
-            if flag in ('-p', '--param', '--params-file'):
+            if flag in ('-p', '--param', '--params-file') and checked:
                 raise ConfigurationError(
                     f'{system.path}: node {spec.name!r}: args: {flag} {rule or ""}: give '
                     "parameters in the node's parameters or params_file, where they are checked")

@@ -37,6 +37,7 @@ from typing import Any
 
 from apcs_common.errors import ConfigurationError
 from apcs_common.resources import resolve_path
+from apcs_common.rosnames import parameter_name_problem
 from apcs_common.yamlfile import read_mapping
 
 
@@ -47,8 +48,6 @@ NODE_KEYS = ('name', 'package', 'executable', 'component', 'core', 'params_file'
              'args')
 CONTAINER_KEYS = ('name', 'nodes')
 _CLASS = re.compile(r'[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*\Z')
-# a ROS parameter name as apcs writes them: letters, digits and '_', parts joined by '.'
-PARAMETER_NAME = re.compile(r'[A-Za-z_]\w*(\.[A-Za-z_]\w*)*\Z')
 
 
 @dataclass(frozen=True)
@@ -215,9 +214,10 @@ def _parameters(base: Path, parameters: dict, where: str) -> dict[str, Any]:
             flat[name] = value
     walk(parameters, '')
     for name in flat:
-        if not PARAMETER_NAME.match(name):
-            raise ConfigurationError(f"{where}: parameter name {name!r}: expected letters, "
-                                     "digits and '_', parts joined by '.'")
+        problem = parameter_name_problem(name)
+        if problem is not None:
+            raise ConfigurationError(f'{where}: parameter name {name!r} {problem} (ROS '
+                                     'parameter name rules)')
     return flat
 
 

@@ -27,8 +27,9 @@ import yaml
 from .errors import ApcsError, ParameterError
 from .yamlfile import Loader, loads, read_mapping
 
-ROS_KEYS = frozenset({'use_sim_time'})
-"""Parameters every ROS 2 node has (rclpy declares them); no apcs core reads them."""
+ROS_KEYS = frozenset({'use_sim_time', 'start_type_description_service'})
+"""Parameters every ROS 2 node has (rclpy 7, Jazzy, declares them); no apcs core reads them,
+and a node accepts them on every transport (``Parameters``, ``ros.core_node``)."""
 
 
 def _is_number(value: Any) -> bool:

@@ -1,7 +1,8 @@
 """ROS 2 name rules (rmw's ``rmw_validate_node_name``, ``rmw_validate_namespace``,
-``rmw_validate_full_topic_name``), in pure Python: a system file's names are checked before
-anything starts, without loading rclpy. ``tests/test_rosnames.py`` compares these rules with
-rclpy's own validators.
+``rmw_validate_full_topic_name``; rcl's parameter names after ``-p``), in pure Python: a system
+file's names are checked before anything starts, without loading rclpy.
+``tests/test_rosnames.py`` compares these rules with rclpy's own validators (and parameter
+names with what ``rclpy.init`` parses).
 
 Each function returns None for a valid name, else why it is not one (a phrase that follows
 the name in a message: ``f'namespace {ns!r} {reason}'``).
@@ -88,3 +89,28 @@ def topic_problem(topic: object, namespace: str, node: str) -> str | None:
     if not topic:
         return 'is empty'
     return full_topic_problem(expand_topic(topic, namespace, node))
+
+
+# a parameter name as rcl reads it after -p (``_rcl_parse_param_name``): parts joined by '.',
+# a part made of tokens (letters, digits and '_', not starting with a digit or '__', no '___')
+# and '/' (``qos_overrides./chatter.publisher.depth``). apcs hands every parameter of a system
+# file and every --set to its node as ``-p NAME:=VALUE``, so this is the rule for all of them.
+# Stricter than rcl in one way: 'node:name' (rcl: the rule of another node) is refused.
+def parameter_name_problem(name: object) -> str | None:
+    if not isinstance(name, str):
+        return f'is a {type(name).__name__}, expected a text'
+    if not name:
+        return 'is empty'
+    for part in name.split('.'):
+        if not part:
+            return "has an empty part (between '.')"
+        for token in re.split('/+', part):
+            if not token:
+                continue
+            if not _WORD.match(token):
+                return "has characters other than letters, digits, '_', '/' and '.'"
+            if token[0].isdigit():
+                return 'has a part that starts with a digit'
+            if token.startswith('__') or '___' in token:     # rcl's lexer: '__ns', '__node'...
+                return "has a part that starts with '__' or holds '___' (rcl reserves them)"
+    return None

@@ -28,7 +28,7 @@ from ..core import Core, Diagnostic, StatusBoard, diagnostic_bytes
 from ..errors import ApcsError
 from ..lockstep import Log
 from ..nodehelp import NodeHelp
-from ..params import Declared, Rule, check_unknown
+from ..params import ROS_KEYS, Declared, Rule, check_unknown
 from .local_bus import BusNode
 from .log import log_at
 from .qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
@@ -47,6 +47,7 @@ class NodeParameters:
 
     def __init__(self, node):
         self._node = node
+        self._declared: list[str] = []
 
     def get(self, name: str, default: Any, description: str = '', unit: str = '',
             kind: str = '', rule: Rule | None = None) -> Any:
@@ -62,18 +63,20 @@ class NodeParameters:
         descriptor = ParameterDescriptor(description=text, read_only=True, dynamic_typing=True,
                                          additional_constraints='; '.join(constraints))
         default = list(default) if isinstance(default, tuple) else default
+        self._declared.append(name)
         return declared.check(self._node.declare_parameter(name, default, descriptor).value)
 
     def check_unknown(self) -> None:
-        """Refuse a parameter the node was given (``-p``, a params file) that neither its
-        core nor rclpy declared (``use_sim_time``...), naming the closest declared name."""
+        """Refuse a parameter the node was given (``-p``, a params file) that its core does
+        not declare and that is not one of ROS's own (``params.ROS_KEYS``, as without ROS),
+        naming the closest declared name."""
         node = self._node
         # rclpy keeps the values given to this node (its -p and params-file sections) in
         # _parameter_overrides, and has no public accessor for them (rclpy 7, Jazzy)
         given = getattr(node, '_parameter_overrides', {})
-        declared = [name for name, _ in node.get_parameters_by_prefix('').items()]
-        check_unknown(node.get_name(), [name for name in given
-                                        if not node.has_parameter(name)], declared)
+        known = set(self._declared) | ROS_KEYS
+        check_unknown(node.get_name(), [name for name in given if name not in known],
+                      self._declared)
 
 
 class CoreNode(BusNode):
