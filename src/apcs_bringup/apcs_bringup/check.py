@@ -43,6 +43,7 @@ from pathlib import Path
 from typing import Any
 
 from apcs_common.errors import ConfigurationError
+from apcs_common.lease import DOMAIN_IDS
 from apcs_common.lockstep import MAX_TIME_S, NS_PER_S, seconds_to_ns
 from apcs_common.params import resolve, ros_parameters
 from apcs_common.resources import find_executable
@@ -53,7 +54,6 @@ from apcs_common.rosnames import (namespace_problem, node_name_problem, paramete
 from .system import NodeSpec, System
 
 ENGINES = ('processes', 'composed', 'inprocess')
-DOMAIN_IDS = (0, 232)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -265,9 +265,9 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
     if engine not in ENGINES:
         raise ConfigurationError(f'--engine {engine!r}: expected one of {", ".join(ENGINES)}')
     duration = _duration(duration)
-    if domain_id is not None and not DOMAIN_IDS[0] <= domain_id <= DOMAIN_IDS[1]:
+    if domain_id is not None and domain_id not in DOMAIN_IDS:
         raise ConfigurationError(f'--domain-id {domain_id}: expected an integer '
-                                 f'{DOMAIN_IDS[0]}..{DOMAIN_IDS[1]}')
+                                 f'{DOMAIN_IDS[0]}..{DOMAIN_IDS[-1]}')
     names = [spec.name for spec in system.nodes]
     extra = {}
     for node, values in (overrides or {}).items():

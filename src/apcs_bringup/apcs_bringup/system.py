@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from apcs_common.errors import ConfigurationError
+from apcs_common.lease import DOMAIN_IDS
 from apcs_common.resources import resolve_path
 from apcs_common.rosnames import parameter_name_problem
 from apcs_common.yamlfile import read_mapping
@@ -123,7 +124,7 @@ def load_system(path: str | Path) -> System:
                                  'expected unique node names')
     containers = _containers(path, data.get('containers'), names)
     domain = data.get('domain_id', 'auto')
-    if domain != 'auto' and (type(domain) is not int or not 0 <= domain <= 232):
+    if domain != 'auto' and (type(domain) is not int or domain not in DOMAIN_IDS):
         raise ConfigurationError(f'{path}: domain_id: got {domain!r}, expected auto or an '
                                  'integer 0..232')
     namespace = data.get('namespace', '/apcs')
