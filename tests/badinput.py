@@ -255,7 +255,12 @@ def run_all(cases: list[Case], root: Path, parallel: int = 2,
     while pending or running:
         while pending and len(running) < parallel:
             index, item = pending.pop(0)
-            running.append(Running(item, root / f'{index:04d}', functions[item.entry]))
+            try:
+                running.append(Running(item, root / f'{index:04d}', functions[item.entry]))
+            except Exception:     # the case's own build failed: that case fails, not the run
+                outcomes[item.id] = Outcome(item, 'unclear', None, '',
+                                            'the case could not be built:\n'
+                                            + traceback.format_exc(), 0.0)
         for child in list(running):
             outcome = child.poll()
             if outcome is not None:

@@ -9,6 +9,7 @@ the whole-file ones, through the command line."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +44,17 @@ def _replaced(old: str, new: str):
         text = '\n'.join(lines) + '\n'
         assert old in text, old
         return text.replace(old, new, 1)
+    return damage
+
+
+def _substituted(pattern: str, new: str):
+    """lines -> text with the first match of ``pattern`` replaced by ``new`` (a pattern, not
+    the digits: the last digits of a computed value differ between SciPy versions)."""
+    def damage(lines):
+        text = '\n'.join(lines) + '\n'
+        damaged, count = re.subn(pattern, new, text, count=1, flags=re.M)
+        assert count == 1, pattern
+        return damaged
     return damage
 
 
@@ -100,12 +112,12 @@ add('flex-latin1', _flex_case(lambda lines: ('\n'.join(lines) + '\n').replace(
     'tube ', 'tub\u00e9').encode('latin-1')), 'Flex_tube.txt', 'UTF-8')
 add('flex-cut-after-the-title', _flex_case(lambda lines: lines[0] + '\n'), 'Flex_tube.txt',
     'truncated')
-add('flex-cut-mid-number', _flex_case(lambda lines: (lambda t: t[:t.index('17452.14') + 5])(
-    '\n'.join(lines))), 'Flex_tube.txt', 'truncated')
-add('flex-nan-stiffness', _flex_case(_replaced('17355.978724627857', 'nan')),
+add('flex-cut-mid-number', _flex_case(lambda lines: (lambda t: t[:re.search(
+    r'1745\d\.\d', t).start() + 5])('\n'.join(lines))), 'Flex_tube.txt', 'truncated')
+add('flex-nan-stiffness', _flex_case(_substituted(r'^(0  0  )1\d{4}\.\d+', r'\1nan')),
     'Flex_tube.txt', 'nan')
 add('flex-inf-mass', _flex_case(_replaced('0  0  1.0 ', '0  0  inf ')), 'Flex_tube.txt', 'inf')
-add('flex-nan-pf', _flex_case(_replaced('-1.3640580336979389', 'NaN')), 'Flex_tube.txt',
+add('flex-nan-pf', _flex_case(_substituted(r'-1\.36\d+', 'NaN')), 'Flex_tube.txt',
     'NaN')
 add('flex-mode-count-huge', _flex_case(_replaced('\n3 ', '\n999999999 ')), 'Flex_tube.txt',
     'mode 3')
