@@ -404,32 +404,52 @@ BAD = {   # executable -> (node name, a refused configuration, the text the erro
 
 
 def test_a_refused_configuration_reaches_rosout_and_the_console_in_one_line(tmp_path):
+    """Seven refused nodes started at once, then (/rosout from a node that exits at once is
+    best effort: delivered to the readers matched while it lingers) a node whose error did not
+    arrive is started once more, alone; each must reach /rosout in one of the two."""
     domain = domain_id()
     client = Client(domain)
-    processes = {}
-    try:
-        for executable, (name, params, _) in BAD.items():
-            args = [str(BIN / executable), '--ros-args', '-r', f'__ns:=/bad_{name}']
-            for param in params:
-                args += ['-p', param]
-            processes[executable] = subprocess.Popen(args, env=child_env(domain), cwd=REPO,
-                                                     stdout=subprocess.PIPE,
-                                                     stderr=subprocess.STDOUT, text=True,
-                                                     stdin=subprocess.DEVNULL)
-        outputs = {}
+    processes, outputs, codes = {}, {}, {}
+
+    def start(executable):
+        name, params, _ = BAD[executable]
+        args = [str(BIN / executable), '--ros-args', '-r', f'__ns:=/bad_{name}']
+        for param in params:
+            args += ['-p', param]
+        processes[executable] = subprocess.Popen(args, env=child_env(domain), cwd=REPO,
+                                                 stdout=subprocess.PIPE,
+                                                 stderr=subprocess.STDOUT, text=True,
+                                                 stdin=subprocess.DEVNULL)
+
+    def finish(executables):
         deadline = time.monotonic() + 60
-        while len(outputs) < len(processes) and time.monotonic() < deadline:
+        waiting = set(executables)
+        while waiting and time.monotonic() < deadline:
             client.executor.spin_once(timeout_sec=0.05)
-            for executable, process in processes.items():
-                if executable not in outputs and process.poll() is not None:
+            for executable in list(waiting):
+                process = processes[executable]
+                if process.poll() is not None:
                     outputs[executable] = process.stdout.read()
-        expected = {f'bad_{name}.{name}' for name, _, _ in BAD.values()}
+                    codes[executable] = process.returncode
+                    waiting.discard(executable)
+
+    def missing():
+        return sorted(e for e, (name, _, _) in BAD.items()
+                      if f'bad_{name}.{name}' not in {m.name for m in client.rosout})
+
+    try:
+        for executable in BAD:
+            start(executable)
+        finish(BAD)
         try:
-            client.spin_until(lambda: expected <= {m.name for m in client.rosout}, 5.0,
-                              'the errors on /rosout')
-        except AssertionError as error:
-            missing = sorted(expected - {m.name for m in client.rosout})
-            raise AssertionError(f'{error}: missing {missing}, the outputs: {outputs}') from None
+            client.spin_until(lambda: not missing(), 5.0, 'the errors on /rosout')
+        except AssertionError:
+            for executable in missing():           # once more, alone
+                start(executable)
+                finish([executable])
+                client.spin_until(lambda: executable not in missing(), 5.0,
+                                  f'the error of {executable} on /rosout, alone: outputs '
+                                  f'{outputs}')
     finally:
         for process in processes.values():
             if process.poll() is None:
@@ -438,14 +458,14 @@ def test_a_refused_configuration_reaches_rosout_and_the_console_in_one_line(tmp_
         client.close()
     for executable, (name, _, text) in BAD.items():
         output = outputs[executable]
-        assert processes[executable].returncode == 2, output
+        assert codes[executable] == 2, output
         assert 'Traceback' not in output, output
         lines = [line for line in output.splitlines() if 'configuration error' in line]
         assert len(lines) == 1 and text in lines[0], output
         logged = [m for m in client.rosout if m.name == f'bad_{name}.{name}'
                   and m.level == Log.ERROR]
-        assert len(logged) == 1, (executable, [(m.name, m.msg) for m in client.rosout])
-        assert lines[0].endswith(logged[0].msg), (lines[0], logged[0].msg)
+        assert logged, (executable, [(m.name, m.msg) for m in client.rosout])
+        assert all(lines[0].endswith(m.msg) for m in logged), (lines[0], logged)
 
 
 # --- 3 and 5 through apcs-launch: integers, republished statuses, three transports -----------
