@@ -46,8 +46,11 @@ from launching import executable
 CLASSES = ('error', 'traceback', 'hang', 'accepted', 'unclear')
 MEMORY_LIMIT = 1536 * 2**20          # address space of a case's child [bytes]
 EXIT_IN_CHILD_FAILURE = 121          # the harness itself failed in the child
+# imported once in the parent, so that each forked case does not import them again (about
+# 0.45 s of CPU per apcs-launch --check case and 1 s per apcs-campaign case otherwise); the
+# node cores (the apcs.cores entry points) are loaded too
 PRELOADED = ('numpy', 'scipy.linalg', 'yaml', 'apcs_dynamics.core', 'apcs_bringup.check',
-             'apcs_bringup.engine')
+             'apcs_bringup.engine', 'apcs_campaign.run')
 
 
 @dataclass(frozen=True)
@@ -247,8 +250,10 @@ def run_all(cases: list[Case], root: Path, parallel: int = 2,
             report: Callable[[Outcome], None] | None = None) -> dict[str, Outcome]:
     """Run ``cases`` (at most ``parallel`` at once), each in ``root/<index>``; id -> Outcome."""
     functions = {name: entry_function(name) for name in {c.entry for c in cases}}
-    for module in PRELOADED:           # imported once here rather than in every child
+    for module in PRELOADED:
         importlib.import_module(module)
+    for point in importlib.metadata.entry_points(group='apcs.cores'):
+        point.load()
     pending = list(enumerate(cases))
     running: list[Running] = []
     outcomes: dict[str, Outcome] = {}

@@ -6,8 +6,6 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
-# SciPy's stats imported once, in the parent: the forked cases share it
-import apcs_campaign.run  # noqa: F401
 import yaml
 from badinput import case
 

@@ -15,7 +15,6 @@ The rules these cases hold the readers to: docs/SYSTEM_FILE.md, "YAML files".
 """
 from __future__ import annotations
 
-import importlib.metadata
 import os
 import re
 from collections.abc import Callable
@@ -25,17 +24,6 @@ from pathlib import Path
 from badinput import case
 
 
-def _preload_cores() -> None:
-    """Import the node cores (NumPy, SciPy and the project's core modules) and what
-    apcs-campaign imports before it reads its file (rosbags...) in the parent, once: each case
-    runs in a forked child, which would otherwise import them again (about 0.45 s of CPU per
-    apcs-launch --check case and 1 s per apcs-campaign case; 0.03-0.06 s with them loaded)."""
-    for point in importlib.metadata.entry_points(group='apcs.cores'):
-        point.load()
-    importlib.import_module('apcs_campaign.run')
-
-
-_preload_cores()
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = ROOT / 'ros2_ws' / 'config'
 BAD = 'bad.yaml'
