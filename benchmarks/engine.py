@@ -32,7 +32,7 @@ CYCLES_PER_SIM_SECOND = 100          # the ADCS period is 10 ms
 
 def _engine(duration: float, record: Path | None = None):
     from apcs_bringup.engine import Engine
-    from apcs_bringup.launch import derive_input_periods
+    from apcs_bringup.check import derive_input_periods
     from apcs_bringup.system import load_system
     system = load_system(SYSTEM)
     extra = derive_input_periods(system, {'dynamics': {'end_time': float(duration)}})

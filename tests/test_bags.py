@@ -270,7 +270,7 @@ def test_the_recorder_stamps_truth_modes_with_its_own_clock_whatever_arrives_fir
 
 
 def test_apcs_launch_pairs_truth_modes_by_the_dynamics_periods_from_every_source(tmp_path):
-    from apcs_bringup.launch import with_recorder
+    from apcs_bringup.check import with_recorder
     from apcs_bringup.system import load_system
     from apcs_common.errors import ConfigurationError
     from launching import write_system

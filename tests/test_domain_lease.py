@@ -376,9 +376,10 @@ def test_without_run_nodes_the_domain_is_not_looked_at():
 
 @pytest.mark.usefixtures('own_folder')
 def test_a_part_of_a_system_given_no_id_leases_one_and_a_part_given_one_joins_it():
-    from apcs_bringup.launch import domain_for, only
+    from apcs_bringup.check import only_nodes
+    from apcs_bringup.launch import domain_for
     from apcs_bringup.system import load_system
-    part = only(load_system(SYSTEM), ['scenario'])          # the dynamics runs elsewhere
+    part = only_nodes(load_system(SYSTEM), ['scenario'])          # the dynamics runs elsewhere
     first, held = domain_for(part, None)
     try:
         assert held is not None and held.domain_id == first

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from apcs_bringup.launch import derive_input_periods
+from apcs_bringup.check import derive_input_periods
 from apcs_bringup.system import load_system
 from apcs_common.resources import share_directory
 

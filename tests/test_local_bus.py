@@ -23,7 +23,8 @@ from rclpy.parameter import Parameter  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 
-from apcs_bringup.launch import build_commands, only, with_recorder  # noqa: E402
+from apcs_bringup.check import only_nodes as only, with_recorder  # noqa: E402
+from apcs_bringup.launch import build_commands  # noqa: E402
 from apcs_bringup.system import load_system  # noqa: E402
 from apcs_common.ros import local_bus  # noqa: E402
 from apcs_common.ros.convert import time_msg  # noqa: E402

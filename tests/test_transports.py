@@ -171,7 +171,7 @@ def test_an_input_without_publisher_times_out_at_once_in_the_engine(tmp_path):
 
 def test_in_real_time_the_engine_paces_the_run_and_never_runs_ahead_of_the_wall_clock():
     from apcs_bringup.engine import run_inprocess
-    from apcs_bringup.launch import derive_input_periods
+    from apcs_bringup.check import derive_input_periods
     from apcs_bringup.system import load_system
     system = load_system(SYSTEMS['ets6'])
     extra = derive_input_periods(system, {'dynamics': {

@@ -43,13 +43,11 @@ from pathlib import Path
 
 from apcs_common.cliargs import entry_point
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
-from apcs_common.errors import ApcsError, ConfigurationError
+from apcs_common.errors import ApcsError
 from apcs_common.resources import find_executable, system_file
 
-# the plan of a run (``check.py``, which every launch runs first), also imported from here
-from .check import (ENGINES, containers_of, derive_input_periods,  # noqa: F401
-                    dynamics_parameters, headerless_every, only_nodes as only,
-                    recorded_streams, with_recorder)
+# the plan of a run lives in check.py, which every launch runs first
+from .check import ENGINES, containers_of, headerless_every
 from .system import System, load_system
 
 GRACE_S = 5.0

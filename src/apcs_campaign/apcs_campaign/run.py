@@ -181,7 +181,7 @@ def _reflector(prepared_plant: dict, mode_names, probe: Probe):
 def run_one(prepared: Prepared, index: int, record: Path | None = None) -> dict:
     """Run sample ``index``: its row (never raises for a failing run)."""
     from apcs_bringup.engine import Engine
-    from apcs_bringup.launch import derive_input_periods
+    from apcs_bringup.check import derive_input_periods
     campaign = prepared.campaign
     sample = prepared.samples[index]
     row: dict[str, Any] = {'run': index, 'key': prepared.keys[index],
