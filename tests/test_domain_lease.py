@@ -159,6 +159,22 @@ def test_a_graph_of_the_run_s_own_nodes_is_clear_and_any_other_is_named():
     assert '\n' not in refusal
 
 
+def test_the_domain_is_clear_only_once_every_input_shows_a_publisher():
+    # a t = 0 message can arrive before DDS discovery shows its sender in the graph
+    own = ['/apcs/dynamics', '/apcs/scenario']
+    nodes = {'d': frozenset({'/apcs/dynamics'}), 's': frozenset({'/apcs/scenario'})}
+    watch = ForeignWatch(own, 57)
+    unseen = Graph(tuple(own), nodes, {'/apcs/acs/torque': 1, '/apcs/disturbance/torque': 0})
+    assert watch.check(unseen, 0.0) == (False, '')
+    assert watch.check(unseen, 100.0) == (False, '')          # no grace: it is waited for
+    seen = Graph(tuple(own), nodes, {'/apcs/acs/torque': 1, '/apcs/disturbance/torque': 1})
+    assert watch.check(seen, 100.0) == (True, '')
+    sender = Graph((*own, '/intruder'), {**nodes, 'x': frozenset({'/intruder'})},
+                   {'/apcs/acs/torque': 1, '/apcs/disturbance/torque': 1})
+    assert watch.check(sender, 100.0)[1].startswith(
+        'foreign participants in ROS domain 57: node /intruder (')
+
+
 def test_a_participant_without_nodes_is_waited_for_then_refused():
     own = ['/apcs/dynamics']
     watch = ForeignWatch(own, 57, grace_s=2.0)

@@ -52,7 +52,11 @@ RCLPY_OWN = {'use_sim_time', 'start_type_description_service'}   # every rclpy n
 PLANTS = REPO / 'ros2_ws/config/plants'
 SCENARIO = REPO / 'ros2_ws/config/scenarios/apparatus2_step.yaml'
 START_TIMEOUT_S = 30.0
-CALL_TIMEOUT_S = 10.0
+CALL_TIMEOUT_S = 20.0
+RESEND_S = 4.0
+# the replayed bag's length: the replay must still run when its parameters are asked for,
+# after seven other nodes started at once on two cores (the teardown stops it)
+REPLAY_S = 40
 S = 1_000_000_000
 ROSOUT_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL,
@@ -170,12 +174,23 @@ class Client:
             self.executor.spin_once(timeout_sec=0.05)
 
     def call(self, kind, service: str, request):
+        """The answer of one service call. A request sent while the server has not yet matched
+        the client's answer reader (discovery under load) is lost, not queued: it is sent
+        again every RESEND_S (these services are idempotent) until CALL_TIMEOUT_S."""
         client = self.node.create_client(kind, service)
         try:
             self.spin_until(client.service_is_ready, START_TIMEOUT_S, service)
-            future = client.call_async(request)
-            self.spin_until(future.done, CALL_TIMEOUT_S, f'the answer of {service}')
-            return future.result()
+            deadline = time.monotonic() + CALL_TIMEOUT_S
+            while True:
+                future = client.call_async(request)
+                try:
+                    self.spin_until(future.done, min(RESEND_S, deadline - time.monotonic()),
+                                    f'the answer of {service}')
+                    return future.result()
+                except AssertionError:
+                    client.remove_pending_request(future)
+                    if time.monotonic() >= deadline:
+                        raise
         finally:
             self.node.destroy_client(client)
 
@@ -294,7 +309,7 @@ def running(tmp_path_factory):
     domain = domain_id()
     client = Client(domain)
     specs = running_specs(tmp)
-    bag = write_clock_bag(tmp / 'replayed', 8)
+    bag = write_clock_bag(tmp / 'replayed', REPLAY_S)
     commands = {key: [str(BIN / spec['executable']), *spec['args']] for key, spec in specs.items()}
     commands['replay'] = [str(BIN / 'apcs-replay'), str(bag), '--no-clock', '--remap',
                           '/clock:=/cv_replay/clock', '--ros-args', '-r', '__ns:=/cv_replay']
@@ -306,7 +321,7 @@ def running(tmp_path_factory):
                 processes[key] = subprocess.Popen(command, env=child_env(domain), cwd=REPO,
                                                   stdout=out, stderr=subprocess.STDOUT,
                                                   stdin=subprocess.DEVNULL)
-        # the replay lives 1 s + 8 s: read its parameters first
+        # the replay lives 1 s + REPLAY_S: read its parameters first
         replay_names = client.list_parameters('/cv_replay/replay')
         yield Running(client, specs, processes, logs), replay_names
     finally:

@@ -15,6 +15,12 @@ exit status 2 if the graph holds
   a participant's node names arrive shortly after its endpoints, so a participant of the run
   that has just started is not taken for a foreign one.
 
+A participant's endpoints reach the graph by DDS discovery, apart from its messages: a message
+of t = 0 can arrive before the graph shows its sender. So the domain is clear only once the
+graph shows a publisher on every input topic of the dynamics (each has sent its t = 0
+message); until then the check waits. (Of two senders on one topic, the graph may show the
+run's own before a foreign one: that one is caught by a later look only if it still runs.)
+
 The pure part (:func:`intruders`, :class:`ForeignWatch`) takes the graph as data; :func:`graph_of`
 reads it from an rclpy node's graph queries (the node is passed in: this module imports no
 rclpy).
@@ -46,10 +52,13 @@ class Graph:
         nodes: the full name of every node found, once per node (two nodes of one name: twice).
         participants: GUID prefix (hex) of every participant that has endpoints -> the full
             names of the nodes those endpoints belong to (empty: none belongs to a node).
+        publishers: each input topic of the run's dynamics -> how many publishers the graph
+            shows on it.
     """
 
     nodes: tuple[str, ...]
     participants: Mapping[str, frozenset[str]] = field(default_factory=dict)
+    publishers: Mapping[str, int] = field(default_factory=dict)
 
 
 def intruders(graph: Graph, own: Collection[str]) -> tuple[list[str], list[str]]:
@@ -93,7 +102,8 @@ class ForeignWatch:
                   for prefix in overdue]
         if found:
             return False, self.refusal(found)
-        return not nameless, ''
+        unseen = [topic for topic, count in graph.publishers.items() if not count]
+        return not nameless and not unseen, ''
 
     def refusal(self, found: list[str]) -> str:
         shown = ', '.join(found[:SHOWN]) + (f' and {len(found) - SHOWN} more'
@@ -105,9 +115,10 @@ class ForeignWatch:
                 f'domain; stop it{daemon}, or give this run another --domain-id)')
 
 
-def graph_of(node) -> Graph:
-    """The graph as the rclpy ``node`` sees it: every node, and every participant (GUID
-    prefix of its endpoints, on any DDS topic) with the nodes of its endpoints."""
+def graph_of(node, inputs: Iterable[str] = ()) -> Graph:
+    """The graph as the rclpy ``node`` sees it: every node, every participant (GUID prefix
+    of its endpoints, on any DDS topic) with the nodes of its endpoints, and how many
+    publishers each topic of ``inputs`` (names as the node resolves them) has."""
     nodes = tuple(full_name(namespace, name)
                   for name, namespace in node.get_node_names_and_namespaces())
     participants: dict[str, set[str]] = {}
@@ -117,16 +128,20 @@ def graph_of(node) -> Graph:
             names = participants.setdefault(bytes(info.endpoint_gid[:12]).hex(), set())
             if info.node_name != UNKNOWN_NAME:
                 names.add(full_name(info.node_namespace, info.node_name))
-    return Graph(nodes, {prefix: frozenset(names) for prefix, names in participants.items()})
+    publishers = {topic: node.count_publishers(topic) for topic in inputs}
+    return Graph(nodes, {prefix: frozenset(names) for prefix, names in participants.items()},
+                 publishers)
 
 
 def admission(node) -> Callable[[Iterable[str], float], tuple[bool, str]]:
     """The dynamics gate's check of its domain (``lockstep.DynamicsGate`` ``admit``) for the
-    rclpy ``node``: ``admit(run_nodes, now) -> (clear, refusal)``."""
+    rclpy ``node``, a ``CoreNode`` whose core's ``inputs`` are the topics whose senders must
+    show in the graph: ``admit(run_nodes, now) -> (clear, refusal)``."""
     watch: list[ForeignWatch] = []
 
     def admit(own: Iterable[str], now: float) -> tuple[bool, str]:
         if not watch:
             watch.append(ForeignWatch(own, node.context.get_domain_id()))
-        return watch[0].check(graph_of(node), now)
+        inputs = [node.resolve_topic_name(topic) for topic in node.core.inputs]
+        return watch[0].check(graph_of(node, inputs), now)
     return admit
