@@ -46,6 +46,7 @@ from launching import executable
 CLASSES = ('error', 'traceback', 'hang', 'accepted', 'unclear')
 MEMORY_LIMIT = 1536 * 2**20          # address space of a case's child [bytes]
 EXIT_IN_CHILD_FAILURE = 121          # the harness itself failed in the child
+WAITING_AT_ONCE = 4                  # cases of a program of their own run at once (run_all)
 # imported once in the parent, so that each forked case does not import them again (about
 # 0.45 s of CPU per apcs-launch --check case and 1 s per apcs-campaign case otherwise); the
 # node cores (the apcs.cores entry points) are loaded too
@@ -243,6 +244,8 @@ def entry_function(name: str) -> Callable:
     if name not in points:
         raise KeyError(f'{name}: not a console script of the project ({sorted(points)})')
     function = points[name].load()
+    if hasattr(function, 'target'):       # a cliargs.Command: its module loaded here, once
+        function.load()
     return function
 
 
@@ -254,12 +257,21 @@ def run_all(cases: list[Case], root: Path, parallel: int = 2,
         importlib.import_module(module)
     for point in importlib.metadata.entry_points(group='apcs.cores'):
         point.load()
-    pending = list(enumerate(cases))
+    # the cases of a program of their own (a node refusing its ROS arguments) mostly wait (its
+    # /rosout linger): they start first, up to WAITING_AT_ONCE of them beside ``parallel`` others
+    pending = sorted(enumerate(cases), key=lambda job: not job[1].process)
     running: list[Running] = []
     outcomes: dict[str, Outcome] = {}
+
+    def room(item: Case) -> bool:
+        waiting = sum(child.case.process for child in running)
+        if item.process:
+            return waiting < WAITING_AT_ONCE
+        return len(running) - waiting < parallel
     while pending or running:
-        while pending and len(running) < parallel:
-            index, item = pending.pop(0)
+        while (start := next((k for k, (_, c) in enumerate(pending) if room(c)), None)) \
+                is not None:
+            index, item = pending.pop(start)
             try:
                 running.append(Running(item, root / f'{index:04d}', functions[item.entry]))
             except Exception:     # the case's own build failed: that case fails, not the run

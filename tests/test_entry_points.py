@@ -87,23 +87,34 @@ def _mapped(pid: int, library: str) -> bool:
         return False
 
 
-@pytest.mark.parametrize('name, args', [
-    ('apcs-linear', [str(ROOT / 'ros2_ws/config/plants/ets6.yaml'), '--input', 'T_ctrl.z',
-                     '--output', 'theta.z', '--bode', 'bode.png']),
-    ('apcs-fe', ['export-flex42', str(ROOT / 'ros2_ws/config/plants/ets6.yaml'), '--appendage',
-                 'main_reflector', '--out', 'Flex_main_reflector.txt']),
-    ('apcs-adcs-design', ['--no-table3']),
-], ids=['apcs-linear', 'apcs-fe', 'apcs-adcs-design'])
-def test_ctrl_c_while_a_command_starts_is_one_line_and_status_130(name, args, tmp_path):
-    """SIGINT once NumPy's library is mapped: the command is in main (its module loads none),
-    importing or computing."""
-    process = subprocess.Popen([str(BIN / name), *args], stdout=subprocess.PIPE,
+STARTS = {        # script -> arguments; it maps NumPy or rclpy in main or in its module's imports
+    'apcs-linear': [str(ROOT / 'ros2_ws/config/plants/ets6.yaml'), '--input', 'T_ctrl.z',
+                    '--output', 'theta.z', '--bode', 'bode.png'],
+    'apcs-fe': ['export-flex42', str(ROOT / 'ros2_ws/config/plants/ets6.yaml'), '--appendage',
+                'main_reflector', '--out', 'Flex_main_reflector.txt'],
+    'apcs-adcs-design': ['--no-table3'],
+    'apcs-acs-design': [],                       # NumPy and SciPy imported by its module
+    'apcs-analyze': [MISSING],                   # likewise
+    'apcs-dynamics': [],                         # rclpy imported by its module: a node
+    'apcs-record': [],                           # likewise
+}
+LIBRARIES = ('_multiarray_umath', '_rclpy_pybind11')
+
+
+@pytest.mark.parametrize('name', sorted(STARTS))
+def test_ctrl_c_while_a_command_starts_is_one_line_and_status_130(name, tmp_path):
+    """SIGINT once NumPy's or rclpy's library is mapped (the command's module importing, or
+    its main): a command ends with one line and status 130; a node, whose runner takes the
+    signal as a stop request, exits 0 before it spins, silently."""
+    process = subprocess.Popen([str(BIN / name), *STARTS[name]], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, cwd=tmp_path,
-                               stdin=subprocess.DEVNULL)
+                               stdin=subprocess.DEVNULL,
+                               env=dict(os.environ, ROS_DOMAIN_ID=str(domain_id())))
     try:
         deadline = time.monotonic() + 60
-        while not _mapped(process.pid, '_multiarray_umath') and process.poll() is None:
-            assert time.monotonic() < deadline, 'NumPy never loaded'
+        while (not any(_mapped(process.pid, library) for library in LIBRARIES)
+               and process.poll() is None):
+            assert time.monotonic() < deadline, 'neither NumPy nor rclpy ever loaded'
             time.sleep(0.002)
         process.send_signal(signal.SIGINT)
         stdout, stderr = process.communicate(timeout=60)
@@ -111,5 +122,9 @@ def test_ctrl_c_while_a_command_starts_is_one_line_and_status_130(name, args, tm
         process.kill()
         process.wait()
     assert 'Traceback' not in stdout + stderr, stderr[-3000:]
-    assert process.returncode == 130, (process.returncode, stderr[-3000:])
-    assert stderr.strip().splitlines() == [f'{name}: interrupted'], stderr[-3000:]
+    if name in nodes():
+        assert process.returncode == 0, (process.returncode, stderr[-3000:])
+        assert 'error' not in (stdout + stderr).lower(), stdout + stderr
+    else:
+        assert process.returncode == 130, (process.returncode, stderr[-3000:])
+        assert stderr.strip().splitlines() == [f'{name}: interrupted'], stderr[-3000:]

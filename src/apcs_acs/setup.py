@@ -29,8 +29,8 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-acs = apcs_acs.ros.node:main',
-            'apcs-acs-design = apcs_acs.design:main',
+            'apcs-acs = apcs_acs.commands:acs',
+            'apcs-acs-design = apcs_acs.commands:acs_design',
         ],
         # the node's pure core for each console script (apcs-launch --engine inprocess)
         'apcs.cores': [

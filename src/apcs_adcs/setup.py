@@ -29,9 +29,9 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-adcs = apcs_adcs.ros.node:main',
-            'apcs-adcs-design = apcs_adcs.design_cli:main',
-            'apcs-mirror-pd = apcs_adcs.ros.mirror_node:main',
+            'apcs-adcs = apcs_adcs.commands:adcs',
+            'apcs-adcs-design = apcs_adcs.commands:adcs_design',
+            'apcs-mirror-pd = apcs_adcs.commands:mirror_pd',
         ],
         # the node's pure core for each console script (apcs-launch --engine inprocess)
         'apcs.cores': [

@@ -27,11 +27,11 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-record = apcs_bags.ros.recorder_node:main',
-            'apcs-pointing = apcs_bags.pointing:main',
-            'apcs-replay = apcs_bags.ros.replay_node:main',
-            'apcs-bag-salvage = apcs_bags.salvage:main',
-            'apcs-analyze = apcs_bags.analyze:main',
+            'apcs-record = apcs_bags.commands:record',
+            'apcs-pointing = apcs_bags.commands:pointing',
+            'apcs-replay = apcs_bags.commands:replay',
+            'apcs-bag-salvage = apcs_bags.commands:bag_salvage',
+            'apcs-analyze = apcs_bags.commands:analyze',
         ],
     },
 )

@@ -36,8 +36,8 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-launch = apcs_bringup.launch:main',
-            'apcs-scenario = apcs_bringup.ros.scenario_node:main',
+            'apcs-launch = apcs_bringup.commands:launch',
+            'apcs-scenario = apcs_bringup.commands:scenario',
         ],
         # the node's pure core for each console script (apcs-launch --engine inprocess)
         'apcs.cores': [

@@ -21,7 +21,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-campaign = apcs_campaign.cli:main',
+            'apcs-campaign = apcs_campaign.commands:campaign',
         ],
     },
 )

@@ -29,7 +29,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-dds-profile = apcs_common.profiles:main',
+            'apcs-dds-profile = apcs_common.commands:dds_profile',
         ],
     },
 )

@@ -32,9 +32,9 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-linear = apcs_dynamics.cli.linear:main',
-            'apcs-plant-response = apcs_dynamics.cli.response:main',
-            'apcs-dynamics = apcs_dynamics.ros.node:main',
+            'apcs-linear = apcs_dynamics.commands:linear',
+            'apcs-plant-response = apcs_dynamics.commands:plant_response',
+            'apcs-dynamics = apcs_dynamics.commands:dynamics',
         ],
         # the node's pure core for each console script (apcs-launch --engine inprocess)
         'apcs.cores': [

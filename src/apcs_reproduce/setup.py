@@ -29,7 +29,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-reproduce = apcs_reproduce.cli:main',
+            'apcs-reproduce = apcs_reproduce.commands:reproduce',
         ],
     },
 )

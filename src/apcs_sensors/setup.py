@@ -28,7 +28,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-sensors = apcs_sensors.ros.node:main',
+            'apcs-sensors = apcs_sensors.commands:sensors',
         ],
         # the node's pure core for each console script (apcs-launch --engine inprocess)
         'apcs.cores': [

@@ -28,7 +28,7 @@ setup(
     python_requires='>=3.10',
     entry_points={
         'console_scripts': [
-            'apcs-fe = apcs_structures.cli:main',
+            'apcs-fe = apcs_structures.commands:fe',
         ],
     },
 )

@@ -14,7 +14,10 @@ ends in a failure to write.
 - outputs: :func:`output_file` (its folder exists and is writable, the extension one of
   those named), :func:`output_folder` (a folder, or one that can be made);
 - :func:`entry_point`: Ctrl-C (KeyboardInterrupt) anywhere in a command gives one line
-  ``PROG: interrupted`` and exit status 130, no traceback.
+  ``PROG: interrupted`` and exit status 130, no traceback;
+- :class:`Command`: what a console script calls (each package's ``commands`` module), which
+  imports the command's module only with SIGINT blocked, so that Ctrl-C while NumPy or rclpy
+  loads waits for a handler instead of raising inside their import.
 
 This module imports only the standard library, so that a command's first import is cheap.
 """
@@ -23,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import importlib
 import math
 import os
 import signal
@@ -297,6 +301,8 @@ def entry_point(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]
             except ValueError:                   # not the main thread: Python's own handler
                 previous = None
             try:
+                if previous is not None:         # one held back by Command arrives here
+                    signal.pthread_sigmask(signal.SIG_UNBLOCK, (signal.SIGINT,))
                 return main(argv)
             except KeyboardInterrupt:
                 print(f'{prog}: interrupted', file=sys.stderr, flush=True)
@@ -317,3 +323,42 @@ def entry_point(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]
                     signal.signal(signal.SIGINT, previous)
         return run
     return wrap
+
+
+class Command:
+    """The function of a console script (setup.py ``apcs-x = apcs_pkg.commands:x``, where
+    ``x = Command('apcs_pkg.module:main')``): it imports the module of ``target``
+    (``module:function``) when the script runs, with SIGINT blocked, so that Ctrl-C while the
+    module's imports load (NumPy, rclpy: about a second) cannot raise inside them; the signal
+    waits until a handler takes it:
+
+    - a command runs under :func:`entry_point`'s guard, which unblocks SIGINT: an interrupt
+      during the import ends it with one line ``PROG: interrupted`` and status 130;
+    - a node (``node=True``: its ``main`` is the apcs runner's) is unblocked by the runner's
+      ``StopSignals``, which takes the interrupt as a stop request: the node exits 0 before it
+      spins, as a node of apcs-launch (started with SIGINT blocked) does.
+
+    Args:
+        target: ``module:function``, the command's ``main(argv)``.
+        node: whether ``main`` is a node's (apcs_common.ros.runner).
+    """
+
+    def __init__(self, target: str, node: bool = False):
+        self.target = target
+        self.node = node
+
+    def load(self) -> Callable[..., int]:
+        """The command's ``main``, its module imported (with SIGINT as it is)."""
+        module, _, name = self.target.partition(':')
+        return getattr(importlib.import_module(module), name)
+
+    def __call__(self, argv: list[str] | None = None) -> int:
+        prog = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else self.target
+        signal.pthread_sigmask(signal.SIG_BLOCK, (signal.SIGINT,))
+        main = self.load()
+        if self.node:
+            return main(argv)
+        return entry_point(prog)(main)(argv)
+
+    def __repr__(self) -> str:
+        return f'Command({self.target!r}, node={self.node})'

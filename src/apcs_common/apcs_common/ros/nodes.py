@@ -4,7 +4,7 @@ docs/NODES.md).
     python -m apcs_common.ros.nodes      # prints the reference, as docs/NODES.md holds it
 
 A node executable is a console script of an apcs package whose ``main`` lives in a ``ros``
-subpackage (``apcs_acs.ros.node:main``, ...). One made by ``core_node.main_of`` (or the
+subpackage (its ``apcs_common.cliargs.Command`` targets ``apcs_acs.ros.node:main``, ...). One made by ``core_node.main_of`` (or the
 recorder's) carries its ``--help`` as ``main.node_help`` (``apcs_common.nodehelp.NodeHelp``);
 one without it (apcs-replay) declares no parameters and is configured by its options.
 """
@@ -24,9 +24,13 @@ def node_executables() -> dict[str, NodeHelp | None]:
     """Console script name -> its ``NodeHelp`` (None: a node without parameters), sorted."""
     found = {}
     for entry in importlib.metadata.entry_points(group='console_scripts'):
-        module = entry.value.partition(':')[0]
-        if module.startswith('apcs_') and '.ros.' in module:
-            found[entry.name] = getattr(entry.load(), 'node_help', None)
+        if not entry.value.startswith('apcs_'):
+            continue
+        command = entry.load()
+        module = getattr(command, 'target', entry.value).partition(':')[0]
+        if '.ros.' in module:
+            main = command.load() if hasattr(command, 'target') else command
+            found[entry.name] = getattr(main, 'node_help', None)
     return dict(sorted(found.items()))
 
 
