@@ -94,3 +94,38 @@ def test_nodes_stopped_while_they_start_by_a_node_that_fails_at_once_print_no_tr
     assert 'crash exited with status 1' in run.output and run.returncode == 1, run.output
     assert 'Traceback' not in run.output and 'KeyboardInterrupt' not in run.output, run.output
     assert (tmp_path / 'bag' / 'metadata.yaml').exists()       # the recorder closed it
+
+
+@pytest.mark.parametrize('number', ['SIGINT', 'SIGTERM'])
+def test_the_replay_stopped_while_it_plays_says_how_far_it_got_and_exits_0(number, tmp_path):
+    # rclpy's own handlers shut its context down under the executor, which then raised
+    # ExternalShutdownException: a traceback
+    import signal
+    import time
+
+    from launching import BIN
+    from test_node_conventions import write_clock_bag
+    bag = write_clock_bag(tmp_path / 'bag', 30)
+    process = subprocess.Popen(
+        [str(BIN / 'apcs-replay'), str(bag), '--no-clock', '--remap', '/clock:=/stop/clock'],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL,
+        env=dict(os.environ, ROS_DOMAIN_ID=str(domain_id())))
+    try:
+        deadline = time.monotonic() + 60     # rclpy loads once the stop handlers are in place
+        while '_rclpy_pybind11' not in open(f'/proc/{process.pid}/maps').read():
+            assert time.monotonic() < deadline and process.poll() is None, process.communicate()
+            time.sleep(0.01)
+        time.sleep(2.0)                      # playing, as a rule (at 2 messages per second)
+        assert process.poll() is None, process.communicate()
+        process.send_signal(getattr(signal, number))
+        out, err = process.communicate(timeout=30)
+    finally:
+        process.kill()
+        process.wait()
+    assert process.returncode == 0, out + err
+    assert 'Traceback' not in out + err, err
+    last = out.strip().splitlines()[-1]
+    assert last.startswith(f'apcs-replay: stopped ({number}): published ') and \
+        last.endswith(f' messages from {bag}'), out
+    published = int(last.split('published ')[1].split()[0])
+    assert published < 61, last             # not all of the 61 /clock messages

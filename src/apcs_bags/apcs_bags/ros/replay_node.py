@@ -8,13 +8,15 @@ Messages are published serialised, unchanged, in bag order, paced so that bag ti
 is not among the replayed topics, one /clock per distinct bag timestamp). The lock-step QoS
 is used, so a node written to docs/LOCKSTEP.md consumes a replay exactly as a live run. The
 node (``replay``) takes ROS arguments as any node (``--ros-args -r __ns:=/x``) and declares no
-parameters.
+parameters. Ctrl-C or SIGTERM stops it as they stop a node (``runner.StopSignals``): the
+replay ends between two messages, says how many it published, and exits 0.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 import time
 
@@ -22,9 +24,13 @@ from apcs_common.cliargs import entry_point, nonnegative_float, topic_names
 from apcs_common.environment import ensure_dds_environment
 from apcs_common.errors import ApcsError
 from apcs_common.rosargs import split
+from apcs_common.ros.runner import StopSignals
 from apcs_common.rosnames import topic_problem
 
 from ..bag import BagError, checked, iter_raw
+
+
+STOP_POLL_S = 0.1          # [s] wall: how often a wait looks for Ctrl-C / SIGTERM
 
 
 def message_class(msgtype: str):
@@ -58,8 +64,17 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
             except BagError as exc:
                 raise BagError(f'{bag}: topic {name!r}: {exc}') from None
     ensure_dds_environment()
+    with StopSignals() as stop:
+        return _publish(checked_bag, bag, classes, rate, topics, remap, clock, start_delay,
+                        ros_args, stop)
+
+
+def _publish(checked_bag, bag: str, classes: dict, rate: float, topics: list[str] | None,
+             remap: dict[str, str], clock: bool, start_delay: float,
+             ros_args: list[str] | None, stop: StopSignals) -> int:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
     from rosgraph_msgs.msg import Clock
 
     from apcs_common.ros.convert import time_msg
@@ -67,7 +82,8 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
 
     from rclpy.impl.implementation_singleton import rclpy_implementation
     try:
-        rclpy.init(args=['apcs-replay', *(ros_args or [])])
+        rclpy.init(args=['apcs-replay', *(ros_args or [])],
+                   signal_handler_options=SignalHandlerOptions.NO if stop.active else None)
     except rclpy_implementation.RCLError as exc:
         raise ApcsError(f'ROS could not start: {" ".join(str(exc).split())}') from None
     node = rclpy.create_node('replay')
@@ -75,10 +91,10 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
     executor.add_node(node)
 
     def wait(seconds: float) -> None:
-        """Sleep, serving the node's services (parameters) meanwhile."""
+        """Sleep, serving the node's services (parameters) meanwhile, until a stop."""
         deadline = time.monotonic() + seconds
-        while (left := deadline - time.monotonic()) > 0:
-            executor.spin_once(timeout_sec=left)
+        while (left := deadline - time.monotonic()) > 0 and stop.received is None:
+            executor.spin_once(timeout_sec=min(left, STOP_POLL_S))
     count = 0
     try:
         publishers = {}
@@ -86,6 +102,8 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
         wall0 = None
         last_clock = -1
         for topic, msgtype, stamp, data in iter_raw(checked_bag, topics):
+            if stop.received is not None:
+                break
             if topic == '/clock' and clock_pub is not None:
                 publisher = clock_pub
             else:
@@ -102,6 +120,8 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
                 delay = wall0 + stamp * 1e-9 / rate - time.monotonic()
                 if delay > 0:
                     wait(delay)
+            if stop.received is not None:
+                break
             if clock_pub is not None and topic != '/clock' and stamp > last_clock \
                     and '/clock' not in (topics or ['/clock']):
                 clock_pub.publish(Clock(clock=time_msg(stamp)))
@@ -114,7 +134,11 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
-    print(f'apcs-replay: published {count} messages from {bag}', flush=True)
+    if stop.received is not None:
+        print(f'apcs-replay: stopped ({signal.Signals(stop.received).name}): published {count} '
+              f'messages from {bag}', flush=True)
+    else:
+        print(f'apcs-replay: published {count} messages from {bag}', flush=True)
     return 0
 
 
