@@ -90,6 +90,31 @@ def test_a_stream_whose_publishers_left_is_no_longer_waited_for_until_it_publish
         rclpy.try_shutdown(context=context)
 
 
+def test_a_stream_that_never_had_a_publisher_is_no_longer_waited_for_after_the_first_clock(
+        tmp_path):
+    # its node was never started (another --only part) or died at start-up: the progress
+    # follows the other streams once STALL_S (wall) has passed since the first /clock
+    import rclpy
+
+    from apcs_bags.ros.recorder_node import STALL_S
+    context, node = make_recorder(tmp_path, ['/clock', 'acs/torque'], [0.01, 0.1])
+    try:
+        for k in range(31):
+            node._on('/clock', wire.clock(k * 10 * MS), False)
+        node._watch()
+        assert node.complete_ns() == -1                 # not yet: its publisher may come
+        node._first_clock_wall -= STALL_S               # STALL_S later, still no publisher
+        node._watch()
+        assert node.complete_ns() == 310 * MS - 1       # /clock alone
+        node._on('/apcs/acs/torque', wire.vector3_stamped(300 * MS, 'body', [0.0] * 3), False)
+        assert node.complete_ns() == 310 * MS - 1       # it publishes at last: counted again
+        node._on('/clock', wire.clock(500 * MS), False)
+        assert node.complete_ns() == 400 * MS - 1
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
 @pytest.mark.parametrize('topics, periods, text', [
     (['/clock', 'acs/torque'], [0.01], 'expected one period per topic'),
     (['acs/torqe'], [0.1], "'acs/torqe' is not a recorded topic"),

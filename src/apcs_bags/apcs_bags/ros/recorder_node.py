@@ -18,8 +18,10 @@ a topic of period P whose latest written message is stamped s is complete up to 
 and the progress is the least of these, so the dynamics, which never leads the progress by
 more than its window and finishes only once the progress reaches end_time, waits for the
 last message of every stream, not only for /clock. A topic whose publishers have all left
-the graph after it published is no longer waited for (logged once); a topic that holds the
-progress back for 2 s (wall) is logged with its last stamp. Without expected topics the
+the graph after it published, or that has had no publisher since 2 s (wall) after the first
+/clock (its node was never started, or died at start-up), is no longer waited for (logged
+once, by name: the run is not held by the recorder for it); a topic that holds the progress
+back for 2 s (wall) is logged with its last stamp. Without expected topics the
 progress is the latest /clock written.
 
 Parameter ``writer``: 'process' (the default, also what 'auto' means) hands the messages to
@@ -150,6 +152,7 @@ class RecorderNode(BusNode):
             raise NodeConfigurationError(self, f'parameter output: {exc}') from None
         self._flushed = 0 if writer == 'process' else None
         self._latest_clock = 0
+        self._first_clock_wall: float | None = None   # wall time of the first /clock [s]
         self._every = every
         self._pairing: bool | None = None     # known at the first /clock: stamped 0 or not
         self._clocks: list[int] = []          # /clock stamps not yet paired with every topic
@@ -207,8 +210,20 @@ class RecorderNode(BusNode):
         """Expected topics whose publishers all left are no longer waited for; a topic that
         holds the progress back for STALL_S, a whole period or more behind /clock, is logged
         once, with its last stamp."""
+        started = self._first_clock_wall
         for topic, (period, last) in self._streams.items():
-            if topic in self._gone or last < 0 or last + period - 1 >= self._latest_clock:
+            if topic in self._gone:
+                continue
+            if last < 0:                 # never published: waited for STALL_S after /clock
+                if (started is None or time.monotonic() - started < STALL_S
+                        or self.count_publishers(topic) > 0):
+                    continue
+                self._gone.add(topic)
+                self.get_logger().warning(
+                    f'{topic} has had no publisher since the first /clock ({STALL_S:g} s '
+                    'wall, no message yet): the progress no longer waits for it')
+                continue
+            if last + period - 1 >= self._latest_clock:
                 continue                 # not behind /clock
             if self.count_publishers(topic) == 0:
                 self._gone.add(topic)
@@ -246,6 +261,7 @@ class RecorderNode(BusNode):
         if topic == '/clock':
             self._latest_clock = stamp
             if self._pairing is None:
+                self._first_clock_wall = time.monotonic()
                 self._start_pairing(stamp)
             self._clocks.append(stamp)
             for name in self._headerless:
