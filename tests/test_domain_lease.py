@@ -391,7 +391,7 @@ def test_without_run_nodes_the_domain_is_not_looked_at():
 
 
 @pytest.mark.usefixtures('own_folder')
-def test_a_part_of_a_system_given_no_id_leases_one_and_a_part_given_one_joins_it():
+def test_a_part_of_a_system_given_no_id_leases_one_and_a_part_given_one_joins_it_or_holds_it():
     from apcs_bringup.check import only_nodes
     from apcs_bringup.launch import domain_for
     from apcs_bringup.system import load_system
@@ -404,6 +404,17 @@ def test_a_part_of_a_system_given_no_id_leases_one_and_a_part_given_one_joins_it
         assert domain_for(part, first) == (first, None)     # its other part joins it
     finally:
         held.release()
+    free = first                      # a part given a free id holds it for the run on this host
+    joined, kept = domain_for(part, free)
+    try:
+        assert joined == free and kept is not None and kept.domain_id == free
+        with pytest.raises(ConfigurationError, match=f'domain id {free} is leased'):
+            lease(free)
+        assert domain_for(part, free) == (free, None)       # its other part, started later
+    finally:
+        kept.release()
+    with pytest.raises(ConfigurationError, match='domain id 233: expected an integer 0-232'):
+        domain_for(part, 233)
 
 
 def test_the_lease_folder_and_files_are_shared_by_every_user_of_the_host(own_folder, tmp_path):

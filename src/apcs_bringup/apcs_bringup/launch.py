@@ -116,16 +116,18 @@ class Process:
 def domain_for(system: System, domain_id: int | None):
     """(ROS_DOMAIN_ID, the lease that holds it or None). A whole system leases its id on this
     host (``apcs_common.lease``: the given one, checked, or a free one). A part of a system
-    (``--only``) given an id joins the domain of its other parts, so it takes no lease; one
-    given none leases a free id (its other parts must be given the id it prints).
+    (``--only``) given an id joins the domain of its other parts: it holds the id's lease if
+    it is the first part to start on this host, else its other part holds it
+    (``lease.join``); one given none leases a free id (its other parts must be given the id
+    it prints).
 
     Raises:
         ConfigurationError: the id is held by another run, or none is free.
     """
-    from apcs_common.lease import lease
+    from apcs_common.lease import join, lease
     wanted = domain_id if domain_id is not None else system.domain_id
     if system.elsewhere and wanted is not None:
-        return wanted, None
+        return wanted, join(wanted)
     held = lease(wanted)
     return held.domain_id, held
 

@@ -168,6 +168,28 @@ def _try(domain_id: int, suffix: str = 'lock'):
     return handle
 
 
+def _check_range(domain_id) -> None:
+    if isinstance(domain_id, bool) or not isinstance(domain_id, int) \
+            or domain_id not in DOMAIN_IDS:
+        raise ConfigurationError(f'domain id {domain_id!r}: expected an integer 0-232')
+
+
+def join(domain_id: int) -> DomainLease | None:
+    """For a part of a run (``apcs-launch --only``) given the id its other parts use: the id's
+    lease if no run holds it yet, so that the first part to start keeps another run of this
+    host off the id for the whole run (its ports are not checked: another part may bind them
+    already); None if it is held, by the run's other part, which holds it for both. (A lease
+    does not say which run holds it: a part given another run's id joins that run's domain,
+    and the dynamics' look at its domain before t = 0 refuses the mix.)
+
+    Raises:
+        ConfigurationError: the id is out of range.
+    """
+    _check_range(domain_id)
+    found = _try(domain_id)
+    return None if isinstance(found, str) else DomainLease(domain_id, found)
+
+
 def lease(domain_id: int | None = None, candidates: Sequence[int] = AUTO) -> DomainLease:
     """Take ``domain_id``, or the first free id of ``candidates`` (starting at an offset from
     the pid). An id that an ancestor of this process leased is taken from it (its run lock),
@@ -179,9 +201,7 @@ def lease(domain_id: int | None = None, candidates: Sequence[int] = AUTO) -> Dom
             every candidate is taken.
     """
     if domain_id is not None:
-        if isinstance(domain_id, bool) or not isinstance(domain_id, int) \
-                or domain_id not in DOMAIN_IDS:
-            raise ConfigurationError(f'domain id {domain_id!r}: expected an integer 0-232')
+        _check_range(domain_id)
         found = _try(domain_id)
         if isinstance(found, str):
             holder = lock_holder(lease_folder() / f'{domain_id}.lock', found)
