@@ -3,6 +3,7 @@ over (the pipe full, the child busy writing) leaves a bag of whole messages, clo
 message whose ``write`` returned (apcs_bags.writer_process)."""
 
 import json
+import os
 import random
 import signal
 import subprocess
@@ -66,3 +67,53 @@ def test_ctrl_c_during_hand_overs_leaves_a_closed_bag_of_whole_messages(tmp_path
 def wire_stamp(data: bytes) -> int:
     from apcs_common import wire
     return wire.time_ns(wire.decoder('rosgraph_msgs/msg/Clock')(data).clock)
+
+
+# A parent whose writer child is stopped (SIGSTOP: as a child stuck on a full or stalled disk)
+# hands over messages until the pipe is full, then Ctrl-C: it must end, naming the child.
+STALLED = r'''
+import os, signal, sys
+from apcs_bags import writer_process
+from apcs_bags.errors import BagError
+from apcs_bags.writer_process import BagWriterProcess
+writer_process.STALLED_S = 1.0
+writer = BagWriterProcess(sys.argv[1], 'mcap', {'/clock': 'rosgraph_msgs/msg/Clock'})
+os.kill(writer._child.pid, signal.SIGSTOP)
+print(writer._child.pid, flush=True)
+try:
+    try:
+        while True:
+            writer.write('/clock', 0, b'\x00' * 4096)
+            writer.flush()
+    finally:
+        writer.close()
+except KeyboardInterrupt as exc:
+    print('interrupted:', exc.__context__, flush=True)
+except BagError as exc:
+    print('error:', exc, flush=True)
+'''
+
+
+def test_ctrl_c_ends_a_hand_over_to_a_stalled_writer_child_naming_it(tmp_path):
+    # before, the parent retried its blocked pipe write after each signal (PEP 475): Ctrl-C
+    # and SIGTERM were ignored until SIGKILL
+    parent = subprocess.Popen([sys.executable, '-c', STALLED, str(tmp_path / 'bag')],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              cwd=Path(__file__).parent)
+    child = None
+    try:
+        child = int(parent.stdout.readline())
+        time.sleep(1.0)                                  # the pipe fills, the parent waits
+        assert parent.poll() is None
+        parent.send_signal(signal.SIGINT)
+        parent.wait(timeout=30)                          # STALLED_S = 1 s after the stop
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+        if child is not None:                            # it holds the parent's stderr
+            os.kill(child, signal.SIGKILL)
+        out, err = parent.communicate()
+    assert parent.returncode == 0 and 'Traceback' not in err, err[-3000:]
+    line = out.strip().splitlines()[-1]
+    assert 'the bag writer process (pid %d) took no data for 1 s after the stop' % child in line
+    assert 'bytes not handed over' in line, line

@@ -22,7 +22,12 @@ machine with two cores runs beside the container:
   bytes the pipe took, and the next ``flush`` or ``close`` sends the rest, so the child reads
   whole frames only. (It re-sent the whole buffer: the child then read a frame header from the
   middle of a message and failed on its topic index, an IndexError seen at Ctrl-C.) A frame
-  is added to the buffer in one operation, never a header without its payload.
+  is added to the buffer in one operation, never a header without its payload;
+- a stop (SIGINT, SIGTERM) that arrives while the child takes nothing (a full or stalled disk,
+  NFS) does not wait for it for ever: the pipe is written without blocking, and once the child
+  has taken no byte for ``STALLED_S`` after the stop, the hand-over gives up (``BagError``
+  naming the child and the bytes not handed over), ``close`` neither sends nor waits, and the
+  child, whose input then ends, closes the bag with what it received once it can write.
 """
 
 from __future__ import annotations
@@ -30,11 +35,13 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import select
 import signal
 import struct
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
@@ -44,6 +51,8 @@ FRAME = struct.Struct('<HqI')        # topic index, bag timestamp [ns], payload 
 COUNT = struct.Struct('<I')          # length of the topic table (JSON) that comes first
 FLUSH_BYTES = 1 << 20                # hand over at least every 1 MiB
 PIPE_CHUNK = 1 << 16                 # bytes per write to the pipe (a Linux pipe holds 64 KiB)
+STALLED_S = 10.0                     # [s] wall: a child that takes nothing after a stop
+POLL_S = 0.1                         # [s] wall: how often a full pipe is looked at
 
 
 class BagWriterProcess:
@@ -57,6 +66,7 @@ class BagWriterProcess:
         self._index = {topic: k for k, topic in enumerate(topics)}
         self._buffer = bytearray()
         self._sent = 0                  # bytes at the front of _buffer the pipe already took
+        self._stalled: str | None = None  # why the child was given up (STALLED_S)
         self.counts: dict[str, int] = {}
         self._child = subprocess.Popen(
             [sys.executable, '-m', 'apcs_bags.writer_process', str(self.path), storage],
@@ -90,8 +100,11 @@ class BagWriterProcess:
             except BrokenPipeError:
                 # the child is gone with data unsent; its status is the error reported below
                 self._buffer.clear()
-            out = self._child.stdout.read()          # until the child closed the bag
-            self._child.wait(timeout=120)
+            if self._stalled is None:
+                out = self._child.stdout.read()      # until the child closed the bag
+                self._child.wait(timeout=120)
+        if self._stalled is not None:
+            raise BagError(self._stalled)
         if self._child.returncode != 0:
             raise BagError(f'{self.path}: the bag writer process failed with status '
                            f'{self._child.returncode} (its message is in the log above)')
@@ -106,12 +119,13 @@ class BagWriterProcess:
         """Write the buffer to the pipe from ``_sent`` on, counting each write's bytes, then
         clear it (os.write: a signal either interrupts a write before it took any byte or
         lets it return the count it took)."""
+        if self._stalled is not None:
+            raise BagError(self._stalled)
         fd = self._child.stdin.fileno()
         buffer = self._buffer
         try:
-            with _signals_deferred():
-                while self._sent < len(buffer):
-                    self._sent += os.write(fd, buffer[self._sent:self._sent + PIPE_CHUNK])
+            with _signals_deferred() as stops:
+                self._write_out(fd, buffer, stops)
         except BrokenPipeError:
             self._buffer.clear()
             self._sent = 0
@@ -121,21 +135,50 @@ class BagWriterProcess:
         buffer.clear()
         self._sent = 0
 
+    def _write_out(self, fd: int, buffer: bytearray, stops: list[int]) -> None:
+        """Write ``buffer`` from ``_sent`` on without blocking, waiting while the pipe is
+        full; once a stop has come (``stops`` not empty), a child that takes no byte for
+        STALLED_S is given up (BagError)."""
+        idle_since: float | None = None
+        os.set_blocking(fd, False)
+        try:
+            while self._sent < len(buffer):
+                try:
+                    self._sent += os.write(fd, buffer[self._sent:self._sent + PIPE_CHUNK])
+                    idle_since = None
+                    continue
+                except BlockingIOError:
+                    pass
+                if stops:
+                    now = time.monotonic()
+                    idle_since = now if idle_since is None else idle_since
+                    if now - idle_since >= STALLED_S:
+                        self._stalled = (
+                            f'{self.path}: the bag writer process (pid {self._child.pid}) took '
+                            f'no data for {STALLED_S:g} s after the stop (a full or stalled '
+                            f'disk?): {len(buffer) - self._sent} bytes not handed over; it '
+                            'closes the bag with what it received once it can write')
+                        raise BagError(self._stalled)
+                select.select([], [fd], [], POLL_S)
+        finally:
+            os.set_blocking(fd, True)
+
 
 @contextlib.contextmanager
-def _signals_deferred() -> Iterator[None]:
+def _signals_deferred() -> Iterator[list[int]]:
     """SIGINT and SIGTERM that arrive inside take effect at its end: their handler (a
     KeyboardInterrupt, the engine's SIGTERM) runs once the bytes the pipe took are counted.
-    Only in the main thread (Python runs handlers there only); elsewhere, nothing."""
+    It yields the list of the signals received so far. Only in the main thread (Python runs
+    handlers there only); elsewhere, nothing (the list stays empty)."""
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield []
         return
     received: list[int] = []
     numbers = (signal.SIGINT, signal.SIGTERM)
     previous = {number: signal.signal(number, lambda n, _f: received.append(n))
                 for number in numbers}
     try:
-        yield
+        yield received
     finally:
         for number, handler in previous.items():
             signal.signal(number, handler)

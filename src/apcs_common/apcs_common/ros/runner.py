@@ -15,6 +15,9 @@
   reliable writers deliver their last messages, destroys the nodes and exits 0. A signal
   therefore never raises inside a callback (a KeyboardInterrupt in a publish logged "[FATAL]
   Exception in 'subscriptions' callback" and a traceback) nor during start-up.
+- An error of apcs raised while the nodes spin or are destroyed (the recorder's bag writer
+  failed, or stalled after a stop: ``apcs_bags.writer_process``) ends the process with one
+  line ``[apcs] error: ...`` on stderr and exit status 1, never a traceback.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ from ..nodehelp import text as help_text
 from ..rosargs import normalised, split, wants_help
 
 EXIT_CONFIGURATION = 2
+EXIT_FAILED = 1             # an error of a node while it ran (its line on stderr)
 LINGER_S = 0.5
 # A refused node waits at most ROSOUT_LINGER_S for a /rosout reader, and ROSOUT_DELIVERY_S once
 # one is there (the writer is reliable and transient local). Discovery of a reader took more
@@ -122,10 +126,17 @@ def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = No
     ``args``: the process's command line after the program's name (None: ``sys.argv[1:]``)."""
     with StopSignals() as stop, tempfile.TemporaryDirectory(prefix='apcs-params-') as folder:
         argv = normalised(sys.argv[1:] if args is None else list(args), folder)
-        return _run(factories, argv, stop)
+        errors: list[str] = []
+        status = _run(factories, argv, stop, errors)
+        for error in errors:
+            print(f'[apcs] error: {error}', file=sys.stderr, flush=True)
+        return EXIT_FAILED if errors and not status else status
 
 
-def _run(factories: list[tuple[str, Callable]], argv: list[str], stop: StopSignals) -> int:
+def _run(factories: list[tuple[str, Callable]], argv: list[str], stop: StopSignals,
+         errors: list[str]) -> int:
+    """Run the nodes; an error of apcs raised while they spin or are destroyed (a bag
+    writer that failed) is appended to ``errors`` instead of raising."""
     ensure_dds_environment()
     import rclpy
     from rclpy.executors import ExternalShutdownException
@@ -192,9 +203,15 @@ def _run(factories: list[tuple[str, Callable]], argv: list[str], stop: StopSigna
         return finished() or 0
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
+    except ApcsError as exc:               # raised by a node's callback
+        errors.append(str(exc))
+        return EXIT_FAILED
     finally:
         for node in nodes:
-            node.destroy_node()
+            try:
+                node.destroy_node()
+            except ApcsError as exc:       # the recorder closing its bag
+                errors.append(str(exc))
         rclpy.try_shutdown()
 
 
