@@ -57,6 +57,7 @@ CASES = [
     c('only-empty', ['--only', ''], '--only'),
     c('only-unknown', ['--only', 'ghost'], '--only', 'ghost'),
     c('only-one-unknown', ['--only', 'acs,ghost'], 'ghost'),
+    c('only-twice', ['--only', 'acs,dynamics,acs'], '--only', 'acs named twice'),
     c('only-inprocess', ['--only', 'acs', '--engine', 'inprocess'], '--only', 'inprocess'),
     # --set
     c('set-no-equals', ['--set', 'dynamics.step'], '--set', 'dynamics.step'),

@@ -369,6 +369,10 @@ def _only(system: System, only: str | None) -> list[str] | None:
         if name not in names:
             raise ConfigurationError(f'--only {only!r}: no node {name!r} in {system.path} '
                                      f'(nodes: {", ".join(names)})')
+    twice = sorted({name for name in kept if kept.count(name) > 1})
+    if twice:
+        raise ConfigurationError(f'--only {only!r}: {", ".join(twice)} named twice; expected '
+                                 'each node once')
     return kept
 
 
