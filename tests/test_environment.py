@@ -88,6 +88,33 @@ def scripts_environment() -> dict[str, str]:
     return {k: env[k] for k in SCRIPT_VARIABLES if k in env}
 
 
+def test_the_scripts_name_the_shipped_profile_when_sourced_from_another_folder(tmp_path):
+    base = {k: v for k, v in os.environ.items() if k not in SCRIPT_VARIABLES}
+    dump = subprocess.run(['bash', '-c', 'source "$1" && echo "$FASTRTPS_DEFAULT_PROFILES_FILE"',
+                           'bash', str(ENV_SCRIPT)], cwd=tmp_path, env=base,
+                          capture_output=True, check=True, timeout=10).stdout.decode()
+    assert Path(dump.strip()) == PROFILE
+
+
+@pytest.mark.parametrize('given, text', [
+    ({'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'},
+     "RMW_IMPLEMENTATION='rmw_cyclonedds_cpp': expected rmw_fastrtps_cpp"),
+    ({'ROS_DOMAIN_ID': '233'}, "ROS_DOMAIN_ID='233': expected an integer 0-232"),
+    ({'ROS_DOMAIN_ID': '-1'}, "ROS_DOMAIN_ID='-1': expected an integer 0-232"),
+    ({'ROS_DOMAIN_ID': 'abc'}, "ROS_DOMAIN_ID='abc': expected an integer 0-232"),
+])
+def test_a_dds_environment_the_user_gave_wrong_is_refused_naming_the_variable(given, text):
+    from apcs_common.environment import ensure_dds_environment
+    from apcs_common.errors import ConfigurationError
+    env = dict(given)
+    with pytest.raises(ConfigurationError, match=re.escape(text)):
+        ensure_dds_environment(env)
+    assert env == given                       # nothing filled in
+    for fine in ({'RMW_IMPLEMENTATION': 'rmw_fastrtps_cpp', 'ROS_DOMAIN_ID': '232'},
+                 {'ROS_DOMAIN_ID': '0'}, {}):
+        assert ensure_dds_environment(dict(fine)) is not None
+
+
 def child_environment(profile: Path = PROFILE) -> dict[str, str]:
     """os.environ plus the scripts' DDS environment, on a private domain, with ``profile``."""
     env = dict(os.environ)

@@ -129,7 +129,10 @@ def test_the_same_environment_stops_a_node_that_starts_ros_in_one_line():
                             env=child_env('not-a-number'), stdin=subprocess.DEVNULL)
     assert result.returncode == 2, result.stdout + result.stderr
     assert 'Traceback' not in result.stderr
-    assert 'ROS_DOMAIN_ID is not an integral number' in result.stderr
+    # refused by apcs before rcl reads it (rcl's own words were 'ROS_DOMAIN_ID is not an
+    # integral number'), in one line naming the variable
+    assert result.stderr.strip().splitlines()[-1] == (
+        "[apcs] error: ROS_DOMAIN_ID='not-a-number': expected an integer 0-232")
 
 
 def test_help_follows_the_given_values_of_a_parameter_that_shapes_the_others():

@@ -277,4 +277,17 @@ CASES = [
     exe('exe-recorder-unknown-storag', 'apcs-record',
         lambda folder: ['-p', f'output:={folder / "bag"}', '-p', 'storag:=mcap'],
         "'storag'", "'storage'"),
+    # the DDS environment a node is started in: refused before any participant exists
+    case('node/env-domain-id-999', 'apcs-acs', [], 'ROS_DOMAIN_ID', "'999'", '0-232',
+         process=True, env={'ROS_DOMAIN_ID': '999'}, timeout=60.0),
+    case('node/env-domain-id-text', 'apcs-sensors', [], 'ROS_DOMAIN_ID', "'abc'",
+         process=True, env={'ROS_DOMAIN_ID': 'abc'}, timeout=60.0),
+    case('node/env-rmw-cyclone', 'apcs-dynamics', [], 'RMW_IMPLEMENTATION',
+         'rmw_fastrtps_cpp', process=True,
+         env={**DOMAIN, 'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'}, timeout=60.0),
+    case('node/env-profile-missing', 'apcs-record', [], '/nonexistent/p.xml', 'not found',
+         process=True, env={**DOMAIN, 'APCS_DDS_PROFILE': '/nonexistent/p.xml'}, timeout=60.0),
+    case('node/launch-env-rmw-cyclone', 'apcs-launch', ['ets6', '--duration', '0.1'],
+         'RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp',
+         env={'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'}),
 ]

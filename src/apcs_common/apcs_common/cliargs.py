@@ -36,6 +36,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 EXIT_INTERRUPTED = 130          # 128 + SIGINT, as a shell reports Ctrl-C
+EXIT_CONFIGURATION = 2          # a refused environment, as a refused argument
 SCHEME = 'package://'
 #: the file types matplotlib writes (its format follows the extension)
 PLOT_EXTENSIONS = ('.png', '.pdf', '.svg', '.svgz', '.eps', '.ps', '.jpg', '.jpeg', '.tif',
@@ -336,7 +337,9 @@ class Command:
       during the import ends it with one line ``PROG: interrupted`` and status 130;
     - a node (``node=True``: its ``main`` is the apcs runner's) is unblocked by the runner's
       ``StopSignals``, which takes the interrupt as a stop request: the node exits 0 before it
-      spins, as a node of apcs-launch (started with SIGINT blocked) does.
+      spins, as a node of apcs-launch (started with SIGINT blocked) does. Its
+      ``RMW_IMPLEMENTATION`` is checked before the import (``environment.check_rmw``: rcl
+      would end the process at ``import rclpy``), one line and status 2.
 
     Args:
         target: ``module:function``, the command's ``main(argv)``.
@@ -355,6 +358,14 @@ class Command:
     def __call__(self, argv: list[str] | None = None) -> int:
         prog = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else self.target
         signal.pthread_sigmask(signal.SIG_BLOCK, (signal.SIGINT,))
+        if self.node:
+            from .environment import check_rmw
+            from .errors import ConfigurationError
+            try:
+                check_rmw()
+            except ConfigurationError as exc:
+                print(f'[apcs] error: {exc}', file=sys.stderr, flush=True)
+                return EXIT_CONFIGURATION
         main = self.load()
         if self.node:
             return main(argv)

@@ -137,7 +137,11 @@ def _run(factories: list[tuple[str, Callable]], argv: list[str], stop: StopSigna
          errors: list[str]) -> int:
     """Run the nodes; an error of apcs raised while they spin or are destroyed (a bag
     writer that failed) is appended to ``errors`` instead of raising."""
-    ensure_dds_environment()
+    try:
+        ensure_dds_environment()
+    except ConfigurationError as exc:     # the DDS environment the user gave: one line
+        print(f'[apcs] error: {exc}', file=sys.stderr, flush=True)
+        return EXIT_CONFIGURATION
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.experimental import EventsExecutor
