@@ -135,6 +135,12 @@ def _mcap_missing(folder: Path) -> Path:
     return bag
 
 
+def _unlisted_file(folder: Path) -> Path:
+    bag = copy(folder)
+    (bag / 'other.mcap').write_bytes(mcap_of(bag).read_bytes())
+    return bag
+
+
 def _empty_folder(folder: Path) -> Path:
     (folder / 'run').mkdir()
     return folder / 'run'
@@ -273,6 +279,7 @@ MCAP_DAMAGES = {
     'bit-flip-in-closing-magic': (damage_mcap(_footer(30)), ('closing magic',)),
     'mcap-is-a-directory': (built(_mcap_directory), ('is a directory',)),
     'mcap-missing': (built(_mcap_missing), ('run.mcap', 'no such file')),
+    'unlisted-file': (built(_unlisted_file), ('other.mcap', 'not among the files')),
 }
 METADATA_DAMAGES = {
     'metadata-missing': (built(_no_metadata), ('no metadata.yaml', 'intact')),

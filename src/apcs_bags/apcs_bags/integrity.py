@@ -795,6 +795,11 @@ def check_bag(path: str | Path) -> CheckedBag:
     storage = info['storage_identifier']
     files = tuple(path / Path(name).name for name in info['relative_file_paths'])
     contents = [_storage(file, path, storage) for file in files]
+    unlisted = sorted(p.name for p in path.iterdir() if _storage_kind(p) and p not in files)
+    if unlisted:
+        raise BagError(f'{path}: {", ".join(unlisted)} in the bag folder is not among the files '
+                       f'metadata.yaml lists ({", ".join(f.name for f in files)}): readers '
+                       'would skip its messages; move it out (a file of another bag?)')
     checked = _checked(path, storage, files, contents)
     _compare(metadata, info, checked, files, contents)
     return checked
