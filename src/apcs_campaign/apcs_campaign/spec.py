@@ -22,6 +22,7 @@ frequency, a damping ratio outside [0, 1)), a sample count that is not a positiv
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,7 @@ from apcs_common.errors import ConfigurationError
 from apcs_common.yamlfile import read_mapping
 
 PLANS = ('random', 'lhs', 'grid')
+MAX_SAMPLES = 10_000_000      # runs of one campaign: its plan is drawn whole, in memory
 KINDS = ('percent', 'uniform', 'normal', 'truncnormal', 'list')
 ENGINES = ('inprocess', 'composed')
 BOOM = ('zeta', 'slope', 'displacement')      # plant.boom.<name>: the paper's Table 3 trio
@@ -134,9 +136,11 @@ def _number(path, where: str, value, *, positive=False, minimum=None) -> float:
     return float(value)
 
 
-def _integer(path, where: str, value, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise _fail(path, where, f'got {value!r}, expected an integer >= {minimum}')
+def _integer(path, where: str, value, minimum: int, maximum: int | None = None) -> int:
+    if (isinstance(value, bool) or not isinstance(value, int) or value < minimum
+            or (maximum is not None and value > maximum)):
+        expected = f'>= {minimum}' if maximum is None else f'{minimum}-{maximum:,}'
+        raise _fail(path, where, f'got {value!r}, expected an integer {expected}')
     return value
 
 
@@ -182,19 +186,30 @@ def parse_campaign(data, path: str | Path = '<memory>') -> Campaign:
     names = [p.name for p in parameters]
     if len(set(names)) != len(names):
         raise _fail(path, 'parameters', f'names {names} are not distinct')
+    targets = [p.path for p in parameters]
+    for k, target in enumerate(targets):
+        if target in targets[:k]:
+            raise _fail(path, f'parameters[{k}].path', f'{target!r} is parameters'
+                        f'[{targets.index(target)}]\'s too; expected each path once')
     if plan == 'grid':
         count = math.prod(len(p.distribution.levels) for p in parameters)
+        if count > MAX_SAMPLES:
+            raise _fail(path, 'parameters', f'a full factorial grid of these levels has '
+                        f'{count:,} runs; expected at most {MAX_SAMPLES:,}')
         samples = data.get('samples', count)
         if samples != count:
             raise _fail(path, 'samples', f'got {samples!r}; a full factorial grid of these '
                         f'levels has {count} runs (leave samples out)')
     else:
-        samples = _integer(path, 'samples', data.get('samples'), 1)
+        samples = _integer(path, 'samples', data.get('samples'), 1, MAX_SAMPLES)
     from .metrics import METRICS, TIME_DOMAIN
     metrics = data.get('metrics', list(DEFAULT_METRICS))
     if (not isinstance(metrics, list) or not metrics
             or not all(isinstance(m, str) for m in metrics)):
         raise _fail(path, 'metrics', f'got {metrics!r}, expected a list of metric names')
+    doubled = sorted({m for m in metrics if metrics.count(m) > 1})
+    if doubled:
+        raise _fail(path, 'metrics', f'{doubled} listed twice; expected each metric once')
     for metric in metrics:
         if metric not in METRICS:
             raise _fail(path, 'metrics', f'unknown metric {metric!r}; expected some of '
@@ -237,8 +252,13 @@ def parse_campaign(data, path: str | Path = '<memory>') -> Campaign:
     engine = data.get('engine', 'inprocess')
     if engine not in ENGINES:
         raise _fail(path, 'engine', f'got {engine!r}, expected one of {list(ENGINES)}')
+    name = data.get('name', path.stem)
+    if (not isinstance(name, str) or name.strip() != name or name in ('', '.', '..')
+            or re.search(r'[/\\\x00-\x1f]', name)):
+        raise _fail(path, 'name', f'got {name!r}, expected a plain name: it names one folder, '
+                    "out/campaigns/NAME (no '/' or '\\', no control characters, not '.' or '..')")
     return Campaign(
-        name=str(data.get('name', path.stem)), description=str(data.get('description', '')),
+        name=name, description=str(data.get('description', '')),
         path=path, system=system_path, scenario=scenario_path, duration=duration,
         samples=samples, seed=seed,
         plan=plan, parameters=parameters, metrics=tuple(metrics), budgets=merged,
