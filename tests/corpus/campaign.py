@@ -129,6 +129,10 @@ CASES = [
     c('distribution-negative-noise', distribution(3, kind='uniform', low=-1e-6, high=1e-6),
       'noise'),
     c('distribution-percent-150', distribution(0, kind='percent', percent=150), 'zeta'),
+    c('distribution-scenario-start-uniform', lambda data, folder: data['parameters'].append(
+        {'name': 'pulse_start', 'path': 'scenario.events[1].start',
+         'distribution': {'kind': 'uniform', 'low': 8.0, 'high': 12.0}}),
+      'scenario.events[1].start', 'uniform', "scenario's ticks"),
     # the system through the launch check
     c('set-unknown-node', top('set', {'dynamix': {'step': 0.001}}), 'dynamix'),
     c('set-unknown-parameter', top('set', {'dynamics': {'stepp': 0.001}}), 'stepp',

@@ -259,9 +259,9 @@ CASES = [
     s('clock-period-off-grid', param('dynamics', 'clock_period', 0.0105), 'clock_period'),
     s('acs-period-off-grid', param('acs', 'period', 0.1005), 'acs', '0.1005'),
     s('scenario-period-off-grid', param('scenario', 'scenario_file', lambda f: _scenario(
-        f, period=0.0105)), 'disturbance/torque', '0.0105'),
+        f, period=0.0105, events=[])), 'disturbance/torque', '0.0105'),
     s('scenario-period-off-clock', param('scenario', 'scenario_file', lambda f: _scenario(
-        f, period=0.015)), 'scenario', '0.015'),
+        f, period=0.015, events=[])), 'scenario', '0.015'),
     s('adcs-period-off-sensors', param('adcs', 'period', 0.025), 'adcs', '0.025'),
     s('apparatus2-mirror-pd-off-sensors', param('mirror_pd', 'period', 0.015), 'mirror_pd',
       '0.015', system='apparatus2_step'),

@@ -17,7 +17,10 @@ amplitude * sin(2 pi (f0 tau + (f1 - f0) tau^2 / (2 duration))), tau = t - start
 frequency sweep from f0 to f1 [Hz] over its duration. Angles may be given in deg (converted to
 rad); everything else in SI. ``events`` is required: ``events: []`` for a scenario without
 events (a file cut before its events must not read as one). Every number is a YAML number:
-text (``start: "1.0"``) and booleans are refused (``apcs_common.numbers``).
+text (``start: "1.0"``) and booleans are refused (``apcs_common.numbers``). The node publishes
+at its ticks only, so an event's ``start`` (and a pulse's ``duration``) must be a multiple of
+``period``, and a chirp's f0 and f1 below the Nyquist frequency 1 / (2 period): an event off
+the grid would be moved, and a sweep above it would alias, without a word.
 """
 
 from __future__ import annotations
@@ -156,13 +159,33 @@ def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:
         if start + (0.0 if duration == math.inf else duration) > MAX_TIME_S:
             raise fail(where, f'start {start:g} s + duration {duration:g} s is beyond '
                        f'{MAX_TIME_S} s, the last time a stamp holds (int32 seconds)')
+        _on_grid(start, period, fail, f'{where}.start', 'the event would begin at')
+        if kind == 'pulse':
+            _on_grid(duration, period, fail, f'{where}.duration', 'the pulse would last')
         f0 = f1 = 0.0
         if kind == 'chirp':
             f0 = _number(raw.get('f0'), fail, f'{where}.f0', minimum=0.0)
             f1 = _number(raw.get('f1'), fail, f'{where}.f1', positive=True)
+            nyquist = 0.5 / period
+            for name, frequency in (('f0', f0), ('f1', f1)):
+                if frequency >= nyquist:
+                    raise fail(f'{where}.{name}', f'{frequency:g} Hz is at or above {nyquist:g} '
+                               f'Hz, the Nyquist frequency of the scenario\'s period {period:g} '
+                               's: the sweep, sampled at each tick, would alias (expected a '
+                               'lower frequency, or a shorter period)')
         events.append(Event(kind, topic, start, duration, tuple(value.tolist()), f0, f1))
     return Scenario(str(data.get('name', Path(str(path)).stem)), str(data.get('description', '')),
                     period, tuple(events))
+
+
+def _on_grid(seconds: float, period: float, fail, where: str, effect: str) -> None:
+    """Refuse a time that is not a whole number of scenario ticks: the node publishes at its
+    ticks only, so the event would be moved without a word."""
+    ticks = round(seconds * NS_PER_S) / round(period * NS_PER_S)
+    if ticks != math.floor(ticks):
+        moved = math.ceil(ticks) * period
+        raise fail(where, f'{seconds:g} s is not a multiple of the period {period:g} s (the '
+                   f'scenario\'s tick): {effect} {moved:g} s; expected a multiple')
 
 
 def _number(value, fail, where, positive=False, minimum=None) -> float:

@@ -229,6 +229,11 @@ def check_ranges(campaign: Campaign, nominal_values: Mapping[str, Any]) -> None:
         dist = parameter.distribution
         where = f'{campaign.path}: {parameter.where} ({parameter.path})'
         nominal_value = nominal_values[parameter.name]
+        if (tokens(parameter.path)[0] == 'scenario' and last in ('start', 'duration')
+                and dist.kind != 'list' and not dist.levels):
+            raise CampaignError(f'{where}: a {dist.kind} draw of a scenario time falls between '
+                                "the scenario's ticks, which its file refuses; expected kind "
+                                'list (or grid levels) of multiples of its period')
         if dist.kind == 'list':
             draws = list(dist.values)
         else:
