@@ -5,6 +5,7 @@ message whose ``write`` returned (apcs_bags.writer_process)."""
 import json
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -115,5 +116,45 @@ def test_ctrl_c_ends_a_hand_over_to_a_stalled_writer_child_naming_it(tmp_path):
         out, err = parent.communicate()
     assert parent.returncode == 0 and 'Traceback' not in err, err[-3000:]
     line = out.strip().splitlines()[-1]
-    assert 'the bag writer process (pid %d) took no data for 1 s after the stop' % child in line
-    assert 'bytes not handed over' in line, line
+    assert re.search(r'the bag writer process \(pid %d\) took no data for 1\.\d s, and a '
+                     r'stop came \(a full or stalled disk\?\): \d+ bytes not handed over' % child,
+                     line), line
+
+
+# A recorder stopped while idle closes its bag: the last messages fit in the pipe, so only the
+# wait for the child to finish the bag can hang; it is bounded by CLOSE_S, no signal needed.
+STALLED_CLOSE = r'''
+import os, signal, sys
+from apcs_bags import writer_process
+from apcs_bags.errors import BagError
+from apcs_bags.writer_process import BagWriterProcess
+writer_process.CLOSE_S = 1.0
+writer = BagWriterProcess(sys.argv[1], 'mcap', {'/clock': 'rosgraph_msgs/msg/Clock'})
+os.kill(writer._child.pid, signal.SIGSTOP)
+print(writer._child.pid, flush=True)
+writer.write('/clock', 0, b'\x00' * 16)
+try:
+    writer.close()
+except BagError as exc:
+    print('error:', exc, flush=True)
+'''
+
+
+def test_closing_a_bag_whose_writer_child_is_stalled_gives_up_after_close_s(tmp_path):
+    parent = subprocess.Popen([sys.executable, '-c', STALLED_CLOSE, str(tmp_path / 'bag')],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                              cwd=Path(__file__).parent)
+    child = None
+    try:
+        child = int(parent.stdout.readline())
+        parent.wait(timeout=30)                          # CLOSE_S = 1 s
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+        if child is not None:
+            os.kill(child, signal.SIGKILL)
+        out, err = parent.communicate()
+    assert parent.returncode == 0 and 'Traceback' not in err, err[-3000:]
+    line = out.strip().splitlines()[-1]
+    assert re.search(r'the bag writer process \(pid %d\) made no progress for 1\.\d s in closing '
+                     r'the bag \(a full or stalled disk\?\)' % child, line), line

@@ -23,11 +23,13 @@ machine with two cores runs beside the container:
   whole frames only. (It re-sent the whole buffer: the child then read a frame header from the
   middle of a message and failed on its topic index, an IndexError seen at Ctrl-C.) A frame
   is added to the buffer in one operation, never a header without its payload;
-- a stop (SIGINT, SIGTERM) that arrives while the child takes nothing (a full or stalled disk,
-  NFS) does not wait for it for ever: the pipe is written without blocking, and once the child
-  has taken no byte for ``STALLED_S`` after the stop, the hand-over gives up (``BagError``
-  naming the child and the bytes not handed over), ``close`` neither sends nor waits, and the
-  child, whose input then ends, closes the bag with what it received once it can write.
+- a child that takes nothing (a full or stalled disk, NFS) is not waited for for ever once the
+  recording is to end: the pipe is written without blocking, and the parent gives up (a
+  ``BagError`` naming the child and the bytes not handed over) when the child has made no
+  progress for ``STALLED_S`` after a stop (SIGINT, SIGTERM) that came while it waited, or for
+  ``CLOSE_S`` in ``close`` (taking no byte, or not ending once its input has). The child, whose
+  input then ends, closes the bag with what it received once it can write. (``STALLED_S`` is
+  below apcs-launch's 5 s between its stop signals, so the recorder says so before a SIGKILL.)
 """
 
 from __future__ import annotations
@@ -51,7 +53,8 @@ FRAME = struct.Struct('<HqI')        # topic index, bag timestamp [ns], payload 
 COUNT = struct.Struct('<I')          # length of the topic table (JSON) that comes first
 FLUSH_BYTES = 1 << 20                # hand over at least every 1 MiB
 PIPE_CHUNK = 1 << 16                 # bytes per write to the pipe (a Linux pipe holds 64 KiB)
-STALLED_S = 10.0                     # [s] wall: a child that takes nothing after a stop
+STALLED_S = 3.0                      # [s] wall: a child that takes nothing after a stop
+CLOSE_S = 20.0                       # [s] wall: a child that makes no progress in close()
 POLL_S = 0.1                         # [s] wall: how often a full pipe is looked at
 
 
@@ -93,7 +96,8 @@ class BagWriterProcess:
         if self._child.stdin is None or self._child.stdin.closed:
             return
         try:
-            self.flush()
+            if self._buffer:
+                self._send_buffer(CLOSE_S)
         finally:
             try:
                 self._child.stdin.close()
@@ -101,8 +105,7 @@ class BagWriterProcess:
                 # the child is gone with data unsent; its status is the error reported below
                 self._buffer.clear()
             if self._stalled is None:
-                out = self._child.stdout.read()      # until the child closed the bag
-                self._child.wait(timeout=120)
+                out = self._result()                 # until the child closed the bag
         if self._stalled is not None:
             raise BagError(self._stalled)
         if self._child.returncode != 0:
@@ -115,17 +118,18 @@ class BagWriterProcess:
         self._buffer += data
         self._send_buffer()
 
-    def _send_buffer(self) -> None:
+    def _send_buffer(self, limit: float | None = None) -> None:
         """Write the buffer to the pipe from ``_sent`` on, counting each write's bytes, then
         clear it (os.write: a signal either interrupts a write before it took any byte or
-        lets it return the count it took)."""
+        lets it return the count it took). ``limit``: give up after that long without
+        progress [s], stop or not."""
         if self._stalled is not None:
             raise BagError(self._stalled)
         fd = self._child.stdin.fileno()
         buffer = self._buffer
         try:
             with _signals_deferred() as stops:
-                self._write_out(fd, buffer, stops)
+                self._write_out(fd, buffer, stops, limit)
         except BrokenPipeError:
             self._buffer.clear()
             self._sent = 0
@@ -135,33 +139,81 @@ class BagWriterProcess:
         buffer.clear()
         self._sent = 0
 
-    def _write_out(self, fd: int, buffer: bytearray, stops: list[int]) -> None:
+    def _write_out(self, fd: int, buffer: bytearray, stops: list[int],
+                   limit: float | None) -> None:
         """Write ``buffer`` from ``_sent`` on without blocking, waiting while the pipe is
-        full; once a stop has come (``stops`` not empty), a child that takes no byte for
-        STALLED_S is given up (BagError)."""
-        idle_since: float | None = None
+        full; a child that takes no byte for STALLED_S after a stop (``stops`` not empty), or
+        for ``limit``, is given up (BagError)."""
+        idle = _Idle(stops, limit)
+        poller = select.poll()
+        poller.register(fd, select.POLLOUT)
         os.set_blocking(fd, False)
         try:
             while self._sent < len(buffer):
                 try:
                     self._sent += os.write(fd, buffer[self._sent:self._sent + PIPE_CHUNK])
-                    idle_since = None
+                    idle.moved()
                     continue
                 except BlockingIOError:
                     pass
-                if stops:
-                    now = time.monotonic()
-                    idle_since = now if idle_since is None else idle_since
-                    if now - idle_since >= STALLED_S:
-                        self._stalled = (
-                            f'{self.path}: the bag writer process (pid {self._child.pid}) took '
-                            f'no data for {STALLED_S:g} s after the stop (a full or stalled '
-                            f'disk?): {len(buffer) - self._sent} bytes not handed over; it '
-                            'closes the bag with what it received once it can write')
-                        raise BagError(self._stalled)
-                select.select([], [fd], [], POLL_S)
+                if idle.over():
+                    self._give_up(idle, f'took no data for {idle.waited_s:.1f} s',
+                                  len(buffer) - self._sent)
+                poller.poll(POLL_S * 1000)
         finally:
             os.set_blocking(fd, True)
+
+    def _result(self) -> bytes:
+        """The child's standard output once it has closed the bag and ended; a child that
+        makes no progress for CLOSE_S (STALLED_S after a stop) is given up (BagError)."""
+        stream = self._child.stdout
+        poller = select.poll()
+        poller.register(stream.fileno(), select.POLLIN)
+        chunks = []
+        with _signals_deferred() as stops:
+            idle = _Idle(stops, CLOSE_S)
+            while True:
+                if poller.poll(POLL_S * 1000):
+                    chunk = os.read(stream.fileno(), 1 << 16)
+                    if not chunk:
+                        break
+                    chunks.append(chunk)
+                    idle.moved()
+                elif idle.over():
+                    self._give_up(idle, f'made no progress for {idle.waited_s:.1f} s in closing '
+                                  'the bag', 0)
+        self._child.wait(timeout=CLOSE_S)
+        return b''.join(chunks)
+
+    def _give_up(self, idle: _Idle, what: str, unsent: int) -> None:
+        when = ', and a stop came' if idle.stopped else ''
+        self._stalled = (f'{self.path}: the bag writer process (pid {self._child.pid}) {what}'
+                         f'{when} (a full or stalled disk?): {unsent} bytes not handed over; it '
+                         'closes the bag with what it received once it can write')
+        raise BagError(self._stalled)
+
+
+class _Idle:
+    """How long a wait for the child has made no progress, and whether that is too long:
+    STALLED_S once a stop has come (``stops`` not empty), else ``limit`` (None: never)."""
+
+    def __init__(self, stops: list[int], limit: float | None):
+        self._stops = stops
+        self._limit = limit
+        self._since = time.monotonic()
+        self.waited_s = 0.0
+
+    @property
+    def stopped(self) -> bool:
+        return bool(self._stops)
+
+    def moved(self) -> None:
+        self._since = time.monotonic()
+
+    def over(self) -> bool:
+        self.waited_s = time.monotonic() - self._since
+        return ((self.stopped and self.waited_s >= STALLED_S)
+                or (self._limit is not None and self.waited_s >= self._limit))
 
 
 @contextlib.contextmanager

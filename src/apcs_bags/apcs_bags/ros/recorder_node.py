@@ -19,7 +19,7 @@ and the progress is the least of these, so the dynamics, which never leads the p
 more than its window and finishes only once the progress reaches end_time, waits for the
 last message of every stream, not only for /clock. A topic whose publishers have all left
 the graph after it published, or that has had no publisher since 2 s (wall) after the first
-/clock (its node was never started, or died at start-up), is no longer waited for (logged
+/clock past t = 0 (its node was never started, or died at start-up), is no longer waited for (logged
 once, by name: the run is not held by the recorder for it); a topic that holds the progress
 back for 2 s (wall) is logged with its last stamp. Without expected topics the
 progress is the latest /clock written.
@@ -152,7 +152,9 @@ class RecorderNode(BusNode):
             raise NodeConfigurationError(self, f'parameter output: {exc}') from None
         self._flushed = 0 if writer == 'process' else None
         self._latest_clock = 0
-        self._first_clock_wall: float | None = None   # wall time of the first /clock [s]
+        # wall time [s] of the first /clock past t = 0: the dynamics has all its inputs, so
+        # every node of the run is up
+        self._first_clock_wall: float | None = None
         self._every = every
         self._pairing: bool | None = None     # known at the first /clock: stamped 0 or not
         self._clocks: list[int] = []          # /clock stamps not yet paired with every topic
@@ -220,7 +222,7 @@ class RecorderNode(BusNode):
                     continue
                 self._gone.add(topic)
                 self.get_logger().warning(
-                    f'{topic} has had no publisher since the first /clock ({STALL_S:g} s '
+                    f'{topic} has had no publisher since t = 0 was left ({STALL_S:g} s '
                     'wall, no message yet): the progress no longer waits for it')
                 continue
             if last + period - 1 >= self._latest_clock:
@@ -261,8 +263,9 @@ class RecorderNode(BusNode):
         if topic == '/clock':
             self._latest_clock = stamp
             if self._pairing is None:
-                self._first_clock_wall = time.monotonic()
                 self._start_pairing(stamp)
+            if self._first_clock_wall is None and stamp > 0:
+                self._first_clock_wall = time.monotonic()
             self._clocks.append(stamp)
             for name in self._headerless:
                 self._pair(name)
@@ -317,13 +320,15 @@ class RecorderNode(BusNode):
     def destroy_node(self):
         if self._bag is None:
             return super().destroy_node()
-        for topic, (count, waiting) in self._headerless.items():
-            while waiting:                       # their /clock never came: the latest one
-                self._bag.write(topic, self._latest_clock, waiting.popleft())
-        self._bag.close()
+        try:
+            for topic, (count, waiting) in self._headerless.items():
+                while waiting:                   # their /clock never came: the latest one
+                    self._bag.write(topic, self._latest_clock, waiting.popleft())
+            self._bag.close()
+        finally:                                 # a bag error is the runner's to report
+            super().destroy_node()
         counts = ', '.join(f'{t} {n}' for t, n in sorted(self._bag.counts.items()))
         print(f'closed {self._bag.path}: {counts}', flush=True)   # rosout may be gone
-        return super().destroy_node()
 
 
 def main(args=None) -> int:

@@ -128,7 +128,7 @@ def run_nodes(factories: list[tuple[str, Callable]], args: list[str] | None = No
         argv = normalised(sys.argv[1:] if args is None else list(args), folder)
         errors: list[str] = []
         status = _run(factories, argv, stop, errors)
-        for error in errors:
+        for error in dict.fromkeys(errors):        # a stalled bag writer: raised twice
             print(f'[apcs] error: {error}', file=sys.stderr, flush=True)
         return EXIT_FAILED if errors and not status else status
 
