@@ -166,12 +166,17 @@ def test_the_domain_is_clear_only_once_every_input_shows_a_publisher():
     watch = ForeignWatch(own, 57)
     unseen = Graph(tuple(own), nodes, {'/apcs/acs/torque': 1, '/apcs/disturbance/torque': 0})
     assert watch.check(unseen, 0.0) == (False, '')
-    assert watch.check(unseen, 100.0) == (False, '')          # no grace: it is waited for
+    assert watch.check(unseen, 9.9) == (False, '')            # waited for, NAMELESS_GRACE_S
     seen = Graph(tuple(own), nodes, {'/apcs/acs/torque': 1, '/apcs/disturbance/torque': 1})
-    assert watch.check(seen, 100.0) == (True, '')
+    assert watch.check(seen, 9.95) == (True, '')
+    # a sender that left after its t = 0 message is waited for no longer than the grace
+    left = ForeignWatch(own, 57, grace_s=2.0)
+    assert left.check(unseen, 50.0) == (False, '')
+    assert left.check(unseen, 51.9) == (False, '')
+    assert left.check(unseen, 52.0) == (True, '')
     sender = Graph((*own, '/intruder'), {**nodes, 'x': frozenset({'/intruder'})},
                    {'/apcs/acs/torque': 1, '/apcs/disturbance/torque': 1})
-    assert watch.check(sender, 100.0)[1].startswith(
+    assert watch.check(sender, 10.0)[1].startswith(
         'foreign participants in ROS domain 57: node /intruder (')
 
 

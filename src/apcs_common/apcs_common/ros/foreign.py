@@ -18,8 +18,11 @@ exit status 2 if the graph holds
 A participant's endpoints reach the graph by DDS discovery, apart from its messages: a message
 of t = 0 can arrive before the graph shows its sender. So the domain is clear only once the
 graph shows a publisher on every input topic of the dynamics (each has sent its t = 0
-message); until then the check waits. (Of two senders on one topic, the graph may show the
-run's own before a foreign one: that one is caught by a later look only if it still runs.)
+message); until then the check waits, for at most ``NAMELESS_GRACE_S`` per topic (a sender
+that left after its t = 0 message, a node that died at once, is not waited for for ever: the
+run goes on and its input timeout applies). (Of two senders on one topic, the graph may show
+the run's own before a foreign one: that one is caught by a later look only if it still runs;
+nor is a foreign sender that left within the grace seen at all.)
 
 The pure part (:func:`intruders`, :class:`ForeignWatch`) takes the graph as data; :func:`graph_of`
 reads it from an rclpy node's graph queries (the node is passed in: this module imports no
@@ -88,6 +91,7 @@ class ForeignWatch:
         self.domain_id = domain_id
         self.grace_s = grace_s
         self._first_seen: dict[str, float] = {}
+        self._unseen_since: dict[str, float] = {}   # input topic -> when first without publisher
 
     def check(self, graph: Graph, now: float) -> tuple[bool, str]:
         """(clear, refusal) at wall time ``now`` [s]: (True, '') the domain holds only the
@@ -103,7 +107,10 @@ class ForeignWatch:
         if found:
             return False, self.refusal(found)
         unseen = [topic for topic, count in graph.publishers.items() if not count]
-        return not nameless and not unseen, ''
+        for topic in unseen:
+            self._unseen_since.setdefault(topic, now)
+        waiting = [topic for topic in unseen if now - self._unseen_since[topic] < self.grace_s]
+        return not nameless and not waiting, ''
 
     def refusal(self, found: list[str]) -> str:
         shown = ', '.join(found[:SHOWN]) + (f' and {len(found) - SHOWN} more'
