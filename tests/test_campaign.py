@@ -51,9 +51,9 @@ def refused(tmp_path, match, **fields):
 # -- the file ---------------------------------------------------------------------------------
 def test_every_key_and_value_is_checked_before_any_run(tmp_path):
     refused(tmp_path, r"unexpected key\(s\) \['sample'\]", sample=3)
-    refused(tmp_path, r'samples: got 0, expected an integer 1-10,000,000', samples=0)
-    refused(tmp_path, r'samples: got 10000001, expected an integer 1-10,000,000',
-            samples=10**7 + 1)
+    refused(tmp_path, r'samples: got 0, expected an integer 1-1,000,000', samples=0)
+    refused(tmp_path, r'samples: got 1000001, expected an integer 1-1,000,000',
+            samples=10**6 + 1)
     refused(tmp_path, r"plan: got 'sobol'", plan='sobol')
     refused(tmp_path, r"unknown metric 'peak'", metrics=['peak'])
     refused(tmp_path, r"'peak_deg' comes from the run, and duration is 0", duration=0.0)

@@ -98,7 +98,7 @@ CASES = [
     c('duration-1e300', top('duration', 1e300), 'duration', '1e+300'),
     c('samples-zero', top('samples', 0), 'samples', '0'),
     c('samples-float', top('samples', 2.5), 'samples', '2.5'),
-    c('samples-1e11', top('samples', 10**11), 'samples', '100000000000', '10,000,000'),
+    c('samples-1e11', top('samples', 10**11), 'samples', '100000000000', '1,000,000'),
     c('name-climbs-out', top('name', '../../etc'), 'name', "'../../etc'"),
     c('name-a-number', top('name', 5), 'name', '5'),
     c('metrics-twice', top('metrics', ['rms_deg', 'peak_deg', 'rms_deg']), 'metrics',
@@ -129,6 +129,10 @@ CASES = [
     c('distribution-negative-noise', distribution(3, kind='uniform', low=-1e-6, high=1e-6),
       'noise'),
     c('distribution-percent-150', distribution(0, kind='percent', percent=150), 'zeta'),
+    c('distribution-scenario-start-list-off-grid', lambda data, folder: data['parameters'].append(
+        {'name': 'pulse_start', 'path': 'scenario.events[1].start',
+         'distribution': {'kind': 'list', 'values': [8.0, 8.005]}}),
+      'scenario.events[1].start', '8.005', 'multiple of the period'),
     c('distribution-scenario-start-uniform', lambda data, folder: data['parameters'].append(
         {'name': 'pulse_start', 'path': 'scenario.events[1].start',
          'distribution': {'kind': 'uniform', 'low': 8.0, 'high': 12.0}}),

@@ -119,6 +119,8 @@ CASES = [
     s('pulse-duration-missing', event(PULSE, 'duration', None), 'events[1].duration', 'None'),
     s('pulse-duration-true', event(PULSE, 'duration', True), 'events[1].duration', 'True'),
     s('chirp-f1-zero', chirp(f1=0.0), 'events[2].f1', '0.0'),
+    s('period-1e-10', top('period', 1e-10), 'period', '1e-10', '1 ns'),
+    s('period-1e300', top('period', 1e300), 'period', '1e+300'),
     s('chirp-f1-above-nyquist', chirp(f1=100.0), 'events[2].f1', '100 Hz', 'Nyquist'),
     s('event-start-between-ticks', event(STEP, 'start', 1.005), 'events[0].start', '1.005',
       'multiple of the period'),

@@ -115,6 +115,9 @@ def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:
     if isinstance(data.get('apcs_scenario'), bool) or data.get('apcs_scenario') != 1:
         raise fail('apcs_scenario', f'got {data.get("apcs_scenario")!r}, expected 1')
     period = _number(data.get('period', 0.01), fail, 'period', positive=True)
+    if period > MAX_TIME_S or round(period * NS_PER_S) < 1:
+        raise fail('period', f'got {period!r} s, expected a tick of at least 1 ns and at most '
+                   f'{MAX_TIME_S} s')
     if 'events' not in data:
         raise fail('events', 'missing required key; expected a list of events (events: [] '
                    'for none)')
@@ -181,11 +184,11 @@ def parse_scenario(data, path: str | Path = '<memory>') -> Scenario:
 def _on_grid(seconds: float, period: float, fail, where: str, effect: str) -> None:
     """Refuse a time that is not a whole number of scenario ticks: the node publishes at its
     ticks only, so the event would be moved without a word."""
-    ticks = round(seconds * NS_PER_S) / round(period * NS_PER_S)
-    if ticks != math.floor(ticks):
-        moved = math.ceil(ticks) * period
-        raise fail(where, f'{seconds:g} s is not a multiple of the period {period:g} s (the '
-                   f'scenario\'s tick): {effect} {moved:g} s; expected a multiple')
+    time_ns, period_ns = round(seconds * NS_PER_S), round(period * NS_PER_S)
+    if time_ns % period_ns:
+        moved = -(-time_ns // period_ns) * period_ns / NS_PER_S
+        raise fail(where, f'{seconds!r} s is not a multiple of the period {period!r} s (the '
+                   f'scenario\'s tick): {effect} {moved!r} s; expected a multiple')
 
 
 def _number(value, fail, where, positive=False, minimum=None) -> float:

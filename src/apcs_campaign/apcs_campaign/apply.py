@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 from apcs_bringup.engine import core_path, load_core_class
 from apcs_bringup.system import System, load_system
+from apcs_common.errors import ConfigurationError
 from apcs_common.params import Parameters, resolve
 from apcs_common.yamlfile import read_mapping
 
@@ -221,16 +222,20 @@ def _boom_nominal(plant: dict, name: str, where: str) -> list[float]:
                             f'({exc})') from None
 
 
-def check_ranges(campaign: Campaign, nominal_values: Mapping[str, Any]) -> None:
-    """Refuse a distribution that can give a value out of its parameter's allowed range."""
+def check_ranges(campaign: Campaign, nominal_values: Mapping[str, Any],
+                 scenario: Mapping[str, Any] | None = None) -> None:
+    """Refuse a distribution that can give a value out of its parameter's allowed range; a
+    draw of the base ``scenario`` (its mapping) is checked by the scenario file's own rules
+    (``apcs_bringup.scenario``: the tick grid, Nyquist, ...), and a scenario time that must
+    sit on the tick grid (an event's start, a pulse's duration) cannot be drawn from a
+    continuous distribution."""
     for parameter in campaign.parameters:
         last = [t for t in tokens(parameter.path) if isinstance(t, str)][-1].split('.')[-1]
         allowed = RANGES.get(last)
         dist = parameter.distribution
         where = f'{campaign.path}: {parameter.where} ({parameter.path})'
         nominal_value = nominal_values[parameter.name]
-        if (tokens(parameter.path)[0] == 'scenario' and last in ('start', 'duration')
-                and dist.kind != 'list' and not dist.levels):
+        if _on_the_tick_grid(parameter, scenario) and dist.kind != 'list' and not dist.levels:
             raise CampaignError(f'{where}: a {dist.kind} draw of a scenario time falls between '
                                 "the scenario's ticks, which its file refuses; expected kind "
                                 'list (or grid levels) of multiples of its period')
@@ -253,6 +258,8 @@ def check_ranges(campaign: Campaign, nominal_values: Mapping[str, Any]) -> None:
                                         f'but the nominal value {_short(nominal_value)} is a '
                                         'list: make it relative, or name one element [i]')
                 candidates.append(value)
+        if scenario is not None and tokens(parameter.path)[0] == 'scenario':
+            _check_scenario_draws(parameter, scenario, candidates, where)
         if allowed is None:
             continue
         low, high, low_in, high_in, what = allowed
@@ -265,6 +272,35 @@ def check_ranges(campaign: Campaign, nominal_values: Mapping[str, Any]) -> None:
                         else f'its {dist.kind} draws reach {_short(value.tolist())}')
                 raise CampaignError(f'{where}: {kind}, and {last} must be {what} (use '
                                     'truncnormal, or narrow the range)')
+
+
+def _on_the_tick_grid(parameter, scenario: Mapping[str, Any] | None) -> bool:
+    """Whether ``parameter`` is a scenario time that must be a multiple of its period: an
+    event's start, or a pulse's duration."""
+    steps = tokens(parameter.path)
+    if steps[0] != 'scenario' or len(steps) != 4 or steps[1] != 'events':
+        return False
+    if steps[3] == 'start':
+        return True
+    events = (scenario or {}).get('events') or []
+    index = steps[2]
+    return (steps[3] == 'duration' and isinstance(index, int) and index < len(events)
+            and isinstance(events[index], dict) and events[index].get('kind') == 'pulse')
+
+
+def _check_scenario_draws(parameter, scenario: Mapping[str, Any], candidates, where: str):
+    """Each candidate draw put in a copy of the scenario, which must then pass its file's
+    rules."""
+    from apcs_bringup.scenario import parse_scenario
+    for value in candidates:
+        trial = copy.deepcopy(dict(scenario))
+        parent, key = _walk(trial, tokens(parameter.path)[1:], where)
+        parent[key] = value.tolist() if isinstance(value, np.ndarray) else value
+        try:
+            parse_scenario(trial, 'the scenario')
+        except ConfigurationError as exc:
+            raise CampaignError(f'{where}: a draw of {_short(parent[key])} is refused: {exc}') \
+                from None
 
 
 # -- applying a sample -------------------------------------------------------------------------

@@ -64,7 +64,7 @@ def prepare(campaign: Campaign) -> Prepared:
     found = apply.base(campaign)
     check_system(campaign, found)
     nominal = apply.nominal(campaign, found)
-    apply.check_ranges(campaign, nominal)
+    apply.check_ranges(campaign, nominal, found.scenario)
     if set(campaign.metrics) & set(LINEAR) and 'adcs' not in found.node_values:
         raise CampaignError(f'{campaign.path}: metrics {sorted(set(campaign.metrics) & set(LINEAR))} '
                             f'need the ADCS loop, and {found.system.path} has no node adcs')

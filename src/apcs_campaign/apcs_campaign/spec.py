@@ -16,7 +16,7 @@
 
 Every key is checked when the file is read, before any run: unknown keys and paths, a
 distribution whose values can leave the range a parameter allows (a negative mass or
-frequency, a damping ratio outside [0, 1)), a sample count that is not a positive integer.
+frequency, a damping ratio outside [0, 1)), a sample count that is not an integer 1-1,000,000.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from apcs_common.errors import ConfigurationError
 from apcs_common.yamlfile import read_mapping
 
 PLANS = ('random', 'lhs', 'grid')
-MAX_SAMPLES = 10_000_000      # runs of one campaign: its plan is drawn whole, in memory
+MAX_SAMPLES = 1_000_000       # runs of one campaign: its plan is drawn whole, in memory
 KINDS = ('percent', 'uniform', 'normal', 'truncnormal', 'list')
 ENGINES = ('inprocess', 'composed')
 BOOM = ('zeta', 'slope', 'displacement')      # plant.boom.<name>: the paper's Table 3 trio
