@@ -158,8 +158,9 @@ def test_a_node_without_a_pure_core_is_named_as_not_checked(tmp_path):
 def test_a_part_without_the_dynamics_ends_when_the_dynamics_has_ended():
     """``--only`` without the dynamics (the other part of a two-host run, here on one host):
     it used to run until Ctrl-C; it ends with status 0 once the dynamics' /clock has gone. The
-    dynamics runs 4 s of simulated time: a run of 1 s was once over before the part's watcher,
-    on a loaded host, had discovered it (docs/SYSTEM_FILE.md "A part of a system")."""
+    dynamics runs 4 s of wall time (--realtime): a run of 1 s simulated as fast as it goes was
+    once over before the part's watcher, on a loaded host, had discovered it
+    (docs/SYSTEM_FILE.md "A part of a system")."""
     import os
 
     from launching import BIN, domain_id, stop
@@ -171,7 +172,7 @@ def test_a_part_without_the_dynamics_ends_when_the_dynamics_has_ended():
                             stderr=subprocess.STDOUT, text=True)
     try:
         dynamics = subprocess.run([launcher, 'ets6', '--domain-id', domain, '--only',
-                                   'dynamics', '--duration', '4'], env=env,
+                                   'dynamics', '--duration', '4', '--realtime'], env=env,
                                   capture_output=True, text=True, timeout=240)
         try:
             output, _ = part.communicate(timeout=60)

@@ -794,12 +794,14 @@ def check_bag(path: str | Path) -> CheckedBag:
         raise BagError(f'{exc}{_intact_mcap(path)}') from None
     storage = info['storage_identifier']
     files = tuple(path / Path(name).name for name in info['relative_file_paths'])
-    contents = [_storage(file, path, storage) for file in files]
+    missing = [file for file in files if not file.exists()]
     unlisted = sorted(p.name for p in path.iterdir() if _storage_kind(p) and p not in files)
-    if unlisted:
-        raise BagError(f'{path}: {", ".join(unlisted)} in the bag folder is not among the files '
-                       f'metadata.yaml lists ({", ".join(f.name for f in files)}): readers '
-                       'would skip its messages; move it out (a file of another bag?)')
+    if unlisted and not missing:          # a listed file missing is the error to name first
+        verb = 'is' if len(unlisted) == 1 else 'are'
+        raise BagError(f'{path}: {", ".join(unlisted)} in the bag folder {verb} not among the '
+                       f'files metadata.yaml lists ({", ".join(f.name for f in files)}): '
+                       'readers would skip its messages; move it out (a file of another bag?)')
+    contents = [_storage(file, path, storage) for file in files]
     checked = _checked(path, storage, files, contents)
     _compare(metadata, info, checked, files, contents)
     return checked

@@ -70,7 +70,8 @@ def ensure_dds_environment(env: MutableMapping[str, str] | None = None) -> dict[
     chosen: dict[str, str] = {}
     check_rmw(env)
     domain = env.get('ROS_DOMAIN_ID')
-    if domain and not (domain.strip().isdigit() and int(domain) in DOMAIN_IDS):
+    # rcl reads it with strtoul(base 0) and refuses text left over: a plain decimal only
+    if domain and not (re.fullmatch(r'0|[1-9][0-9]*', domain) and int(domain) in DOMAIN_IDS):
         raise ConfigurationError(f'ROS_DOMAIN_ID={domain!r}: expected an integer '
                                  f'{DOMAIN_IDS[0]}-{DOMAIN_IDS[-1]}')
     profile = env.get('APCS_DDS_PROFILE') or env.get('FASTRTPS_DEFAULT_PROFILES_FILE') \
