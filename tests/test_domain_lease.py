@@ -178,6 +178,11 @@ def test_the_domain_is_clear_only_once_every_input_shows_a_publisher():
                    {'/apcs/acs/torque': 1, '/apcs/disturbance/torque': 1})
     assert watch.check(sender, 10.0)[1].startswith(
         'foreign participants in ROS domain 57: node /intruder (')
+    # its endpoint names it before the node list does
+    early = Graph(tuple(own), {**nodes, 'x': frozenset({'/intruder'})},
+                  {'/apcs/acs/torque': 1, '/apcs/disturbance/torque': 1})
+    assert ForeignWatch(own, 57).check(early, 0.0)[1].startswith(
+        'foreign participants in ROS domain 57: node /intruder (')
 
 
 def test_a_participant_without_nodes_is_waited_for_then_refused():

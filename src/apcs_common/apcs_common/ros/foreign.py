@@ -70,7 +70,10 @@ def intruders(graph: Graph, own: Collection[str]) -> tuple[list[str], list[str]]
     GUID prefix."""
     own = set(own)
     counts = Counter(graph.nodes)
-    found = [f'node {name}' for name in sorted(counts) if name not in own]
+    # a node named by a participant's endpoints counts even before the node list shows it
+    # (the two reach the graph apart: an intruder's t = 0 message was let through so)
+    named = set(counts).union(*graph.participants.values())
+    found = [f'node {name}' for name in sorted(named) if name not in own]
     found += [f'a second node {name}' for name in sorted(counts)
               if name in own and counts[name] > 1]
     nameless = sorted(prefix for prefix, names in graph.participants.items() if not names)
