@@ -95,26 +95,34 @@ except BagError as exc:
 '''
 
 
-def test_ctrl_c_ends_a_hand_over_to_a_stalled_writer_child_naming_it(tmp_path):
-    # before, the parent retried its blocked pipe write after each signal (PEP 475): Ctrl-C
-    # and SIGTERM were ignored until SIGKILL
-    parent = subprocess.Popen([sys.executable, '-c', STALLED, str(tmp_path / 'bag')],
+def stalled(script: str, tmp_path: Path, interrupt: bool) -> tuple[int, int, str, str]:
+    """Run ``script`` (it stops its writer child and prints the child's pid), SIGINT it once
+    the pipe has filled if ``interrupt``; (status, child pid, stdout, stderr)."""
+    parent = subprocess.Popen([sys.executable, '-c', script, str(tmp_path / 'bag')],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                               cwd=Path(__file__).parent)
     child = None
     try:
         child = int(parent.stdout.readline())
-        time.sleep(1.0)                                  # the pipe fills, the parent waits
-        assert parent.poll() is None
-        parent.send_signal(signal.SIGINT)
-        parent.wait(timeout=30)                          # STALLED_S = 1 s after the stop
+        if interrupt:
+            time.sleep(1.0)                              # the pipe fills, the parent waits
+            assert parent.poll() is None
+            parent.send_signal(signal.SIGINT)
+        parent.wait(timeout=30)                          # STALLED_S or CLOSE_S = 1 s
     finally:
         if parent.poll() is None:
             parent.kill()
         if child is not None:                            # it holds the parent's stderr
             os.kill(child, signal.SIGKILL)
         out, err = parent.communicate()
-    assert parent.returncode == 0 and 'Traceback' not in err, err[-3000:]
+    return parent.returncode, child, out, err
+
+
+def test_ctrl_c_ends_a_hand_over_to_a_stalled_writer_child_naming_it(tmp_path):
+    # before, the parent retried its blocked pipe write after each signal (PEP 475): Ctrl-C
+    # and SIGTERM were ignored until SIGKILL
+    status, child, out, err = stalled(STALLED, tmp_path, interrupt=True)
+    assert status == 0 and 'Traceback' not in err, err[-3000:]
     line = out.strip().splitlines()[-1]
     assert re.search(r'the bag writer process \(pid %d\) took no data for 1\.\d s, and a '
                      r'stop came \(a full or stalled disk\?\): \d+ bytes not handed over' % child,
@@ -141,20 +149,8 @@ except BagError as exc:
 
 
 def test_closing_a_bag_whose_writer_child_is_stalled_gives_up_after_close_s(tmp_path):
-    parent = subprocess.Popen([sys.executable, '-c', STALLED_CLOSE, str(tmp_path / 'bag')],
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                              cwd=Path(__file__).parent)
-    child = None
-    try:
-        child = int(parent.stdout.readline())
-        parent.wait(timeout=30)                          # CLOSE_S = 1 s
-    finally:
-        if parent.poll() is None:
-            parent.kill()
-        if child is not None:
-            os.kill(child, signal.SIGKILL)
-        out, err = parent.communicate()
-    assert parent.returncode == 0 and 'Traceback' not in err, err[-3000:]
+    status, child, out, err = stalled(STALLED_CLOSE, tmp_path, interrupt=False)
+    assert status == 0 and 'Traceback' not in err, err[-3000:]
     line = out.strip().splitlines()[-1]
     assert re.search(r'the bag writer process \(pid %d\) made no progress for 1\.\d s in closing '
                      r'the bag \(a full or stalled disk\?\)' % child, line), line
