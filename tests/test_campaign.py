@@ -372,19 +372,26 @@ def test_scenario_and_node_paths_change_the_run_they_name(tmp_path):
 
 
 def test_the_table3_campaign_finishes_with_its_report(tmp_path):
+    # the shipped file with 200 of its 1,000 samples (the rest as shipped: plan, parameters,
+    # metrics, budgets, references), so that the suite spends 15 s here, not 70
+    shipped = yaml.safe_load((REPO / 'ros2_ws/config/campaigns/table3.yaml').read_text())
+    assert shipped['samples'] == 1000
+    runs = 200
+    spec = tmp_path / 'table3.yaml'
+    spec.write_text(yaml.safe_dump({**shipped, 'samples': runs, 'system': str(
+        (REPO / 'ros2_ws/config/campaigns' / shipped['system']).resolve())}))
     out = tmp_path / 'table3'
-    result = subprocess.run([str(BIN / 'apcs-campaign'),
-                             str(REPO / 'ros2_ws/config/campaigns/table3.yaml'), '--out', str(out),
+    result = subprocess.run([str(BIN / 'apcs-campaign'), str(spec), '--out', str(out),
                              '--workers', '2', '--quiet'], capture_output=True, text=True,
                             timeout=900)
     assert result.returncode == 0, result.stdout + result.stderr
     rows = table(out)
-    assert len(rows) == 1001 and {r[rows[0].index('status')] for r in rows[1:]} == {'ok'}
+    assert len(rows) == runs + 1 and {r[rows[0].index('status')] for r in rows[1:]} == {'ok'}
     summary = json.loads((out / 'report.json').read_text())
     change = summary['metrics']['adcs_gain_change_db']
-    assert summary['runs'] == 1000 and change['min'] < change['P50'] < change['P95']
+    assert summary['runs'] == runs and change['min'] < change['P50'] < change['P95']
     assert 'paper worst case' in change['references']
-    assert summary['metrics']['boom_margin_db']['meets_budget']['runs'] == 1000
+    assert summary['metrics']['boom_margin_db']['meets_budget']['runs'] == runs
     for name in ('report.md', 'adcs_gain_change_db.png', 'boom_margin_db.png',
                  'results.parquet'):
         assert (out / name).exists(), name
