@@ -9,7 +9,8 @@ naming the first thing that is wrong. It covers (docs/SYSTEM_FILE.md lists it fo
 
 - the run's limits: ``--duration`` finite, positive, at most ``lockstep.MAX_TIME_S``;
   ``--domain-id`` 0..232; the transport options together; ``--record`` a new folder that
-  can be made;
+  can be made; ``--live PORT`` a TCP port 1-65535 that ``--live-host`` (an IP address,
+  127.0.0.1 by default) can listen on now, over the processes engine;
 - ``--only`` (node names of the system) and ``--set NODE.PARAM=VALUE``;
 - ROS name rules (``apcs_common.rosnames``): the namespace, node and container names, the
   remap rules in a node's ``args``, every topic a core takes or publishes, parameter names
@@ -70,6 +71,7 @@ class Plan:
     storage: str
     checked: tuple[str, ...]           # nodes whose parameters were checked (their core built)
     unchecked: tuple[str, ...]         # nodes without a pure core: their own node checks them
+    live: str | None = None            # the live view's URL (--live), or None
 
     def summary(self) -> str:
         system = self.system
@@ -80,6 +82,8 @@ class Plan:
             text += f', duration {self.duration:g} s'
         if self.record is not None:
             text += f', recording to {self.record}'
+        if self.live is not None:
+            text += f', live view on {self.live}'
         if system.elsewhere:
             text += f', elsewhere: {", ".join(system.elsewhere)}'
         text += f'; parameters checked: {", ".join(self.checked) or "none"}'
@@ -224,11 +228,63 @@ def with_recorder(system: System, output: Path, storage: str,
     return dataclasses.replace(system, nodes=(recorder, *nodes))
 
 
+def run_parameters(system: System, extra: dict[str, dict] | None = None) -> dict[str, Any]:
+    """Every parameter of every node as the node gets it (``apcs_common.params.resolve``:
+    params files, the system file, ``--set``, what the launch derives), by the name a
+    Foxglove client shows: ``/NAMESPACE/NODE.PARAMETER``."""
+    namespace = system.namespace.rstrip('/')
+    values = {}
+    for spec in system.nodes:
+        resolved = resolve(spec.name, system.namespace, spec.params_files, spec.parameters,
+                           (extra or {}).get(spec.name))
+        for name, value in sorted(resolved.items()):
+            values[f'{namespace}/{spec.name}.{name}'] = value
+    return values
+
+
+def with_viewer(system: System, port: int, host: str, wait: str,
+                extra: dict[str, dict] | None = None) -> System:
+    """The system with the live viewer (``apcs_viewer``, docs/LIVE.md) serving on
+    ``host:port``: the dynamics waits for it at t = 0 and never leads its progress by more
+    than its progress_window, as for the recorder (``with_recorder``)."""
+    import json
+    shown = run_parameters(system, extra)
+    viewer = NodeSpec('viewer', 'apcs-view', 'apcs_viewer.ros.node:ViewerNode', (),
+                      # the JSON text single-quoted: rcl reads -p values as YAML, and an
+                      # unquoted {...} would be a mapping, not the string parameter
+                      {'host': host, 'port': port, 'wait': wait, 'run_parameters':
+                       "'" + json.dumps(shown, default=str).replace("'", "''") + "'"},
+                      package='apcs_viewer')
+    nodes = []
+    for spec in system.nodes:
+        if spec.name == 'dynamics':
+            params = dict(spec.parameters)
+            params['wait_for_nodes'] = [*params.get('wait_for_nodes', []), 'viewer']
+            params['progress_topics'] = [*params.get('progress_topics', []), 'viewer/progress']
+            spec = dataclasses.replace(spec, parameters=params)
+        nodes.append(spec)
+    return dataclasses.replace(system, nodes=(viewer, *nodes))
+
+
+def live_port(live: int | str) -> int:
+    """``--live [PORT]`` as a port number 1-65535."""
+    try:
+        port = int(str(live), 10)
+    except ValueError:
+        port = -1
+    if not 1 <= port <= 65535:
+        raise ConfigurationError(f'--live {live}: expected a TCP port 1-65535')
+    return port
+
+
+ADDED = ('recorder', 'viewer')      # the nodes a launch adds (--record, --live)
+
+
 def only_nodes(system: System, names: list[str]) -> System:
-    """The system reduced to the named nodes (the recorder, if added, stays)."""
+    """The system reduced to the named nodes (the recorder and viewer, if added, stay)."""
     for name in names:
         system.node(name)
-    keep = tuple(spec for spec in system.nodes if spec.name in names or spec.name == 'recorder')
+    keep = tuple(spec for spec in system.nodes if spec.name in names or spec.name in ADDED)
     containers = {label: tuple(n for n in members if n in names)
                   for label, members in system.containers.items()}
     kept = {spec.name for spec in keep}
@@ -250,7 +306,9 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
           duration: float | str | None = None, domain_id: int | None = None,
           realtime: bool = False, record: str | Path | None = None, storage: str = 'mcap',
           only: str | None = None, sets: list[str] | tuple[str, ...] = (),
-          overrides: Mapping[str, Mapping[str, Any]] | None = None) -> Plan:
+          overrides: Mapping[str, Mapping[str, Any]] | None = None,
+          live: int | str | None = None, live_host: str | None = None,
+          live_wait: str = 'first') -> Plan:
     """The checked plan of a launch (see the module's docstring). ``sets``: ``--set``
     texts; ``overrides``: node -> {parameter: value} given as values (a campaign's), before
     ``sets``.
@@ -285,6 +343,22 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
     if record_path is not None and engine != 'inprocess' and 'recorder' in names:
         raise ConfigurationError(f"{system.path}: a node is named 'recorder', the name of the "
                                  'node --record adds; rename it')
+    if live is None and (live_host is not None or live_wait != 'first'):
+        raise ConfigurationError('--live-host and --live-wait go with --live [PORT]')
+    if live is not None:
+        from apcs_viewer.live import DEFAULT_HOST, WAITS, check_address
+        if engine != 'processes':
+            raise ConfigurationError(f'--live and --engine {engine}: the live view forwards '
+                                     'the run from DDS; use the processes engine (the default)')
+        if 'viewer' in names:
+            raise ConfigurationError(f"{system.path}: a node is named 'viewer', the name of "
+                                     'the node --live adds; rename it')
+        if live_wait not in WAITS:
+            raise ConfigurationError(f'--live-wait {live_wait!r}: expected one of '
+                                     f'{", ".join(WAITS)}')
+        live_host = DEFAULT_HOST if live_host is None else live_host
+        port = live_port(live)
+        check_address(live_host, port)
     _check_names(system)
     _check_params_files(system)
     _check_programs(system, engine, kept)
@@ -315,10 +389,14 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
         run = with_recorder(run, record_path, storage, extra)
     elif record_path is not None:
         headerless_every(system, extra)
+    url = None
+    if live is not None:
+        run = with_viewer(run, port, live_host, live_wait, extra)
+        url = f'ws://{f"[{live_host}]" if ":" in live_host else live_host}:{port}'
     if kept is not None:
         run = only_nodes(run, kept)
     return Plan(run, extra, engine, duration, domain_id, realtime, record_path, storage,
-                tuple(checked), tuple(unchecked))
+                tuple(checked), tuple(unchecked), url)
 
 
 def _duration(duration: float | str | None) -> float | None:

@@ -1,0 +1,110 @@
+"""Why the default run leaves the beam ringing at about 0.27 Hz, and what would remove it.
+
+The default run (ets6, 1 N m for 0.4 s about body x at 10 s) rings at the paddles' first
+coupled mode for the rest of its 40 s. This runs the same 40 s scenario with one change at a
+time (the in-process engine: the same cores and numbers as over DDS, about 2 s each) and
+prints, per variant, the largest beam pointing error |truth/beam - adcs/command| (the norm of
+x and y) from given times on, against the 0.002 deg ADCS control accuracy budget:
+
+    .venv/bin/python tools/paddle_mode_study.py [--out DIR]
+
+The variants (docs/BUDGET.md gives the reading):
+- the default design;
+- the structure: the paddles' structural damping 0.5 % -> 2 % and 5 % (added dampers);
+- the ACS: its second-order roll-off 0.25 rad/s -> 3 and 5 rad/s (the gyro's rate feedback then
+  reaches the mode: phase instead of gain stabilisation);
+- the ADCS: all its PID gains x 0.7 and x 1.5 (the crossover moves, the mode stays near it).
+"""
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from apcs_bags.bag import read_messages
+
+REPO = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+PLANT = REPO / 'ros2_ws/config/plants/ets6.yaml'
+BUDGET_DEG = 0.002
+FROM_S = (12.0, 20.0, 30.0)
+ACS_KD = (1265.364, 231.441, 1299.753)       # src/apcs_acs/config/acs.yaml
+ADCS_GAINS = {'kp': 0.1487, 'ki': 0.03377, 'kd': 0.1914}   # src/apcs_adcs/config/adcs.yaml
+
+
+def paddle_damping(zeta: float, folder: Path) -> list[str]:
+    plant = yaml.safe_load(PLANT.read_text())
+    for appendage in plant['appendages']:
+        if appendage['kind'] == 'paddle':
+            appendage['damping']['value'] = [zeta] * len(appendage['damping']['value'])
+    path = folder / f'ets6_paddle_damping_{zeta}.yaml'
+    path.write_text(yaml.safe_dump(plant))
+    return [f'dynamics.plant_file={path}']
+
+
+def acs_rolloff(frequency: float) -> list[str]:
+    return [f'acs.rolloff_frequency=[{frequency}, {frequency}, {frequency}]']
+
+
+def adcs_gains(factor: float) -> list[str]:
+    return [f'adcs.{name}=[{value * factor}, {value * factor}]'
+            for name, value in ADCS_GAINS.items()]
+
+
+def residual(bag: Path) -> dict[float, float]:
+    beam, command = [], []
+    for topic, stamp, msg in read_messages(bag, ['/apcs/truth/beam', '/apcs/adcs/command']):
+        (beam if topic.endswith('beam') else command).append(
+            (stamp * 1e-9, msg.vector.x, msg.vector.y))
+    beam, command = np.array(beam), np.array(command)
+    if beam.shape != command.shape or not np.array_equal(beam[:, 0], command[:, 0]):
+        raise SystemExit(f'{bag}: truth/beam and adcs/command are not on one time grid')
+    error = np.degrees(np.hypot(*(beam[:, 1:] - command[:, 1:]).T))
+    return {start: float(error[beam[:, 0] >= start].max()) for start in FROM_S}
+
+
+def run(name: str, sets: list[str], folder: Path) -> dict[float, float]:
+    bag = folder / name
+    command = [str(BIN / 'apcs-launch'), 'ets6', '--engine', 'inprocess', '--duration', '40',
+               '--record', str(bag)]
+    for item in sets:
+        command += ['--set', item]
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise SystemExit(f'{name}: apcs-launch failed ({result.returncode}): '
+                         f'{result.stderr.strip().splitlines()[-1:]}')
+    return residual(bag)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--out', type=Path, default=None, help='folder for the bags')
+    out = parser.parse_args().out or Path(tempfile.mkdtemp(prefix='paddle_mode_study_'))
+    out.mkdir(parents=True, exist_ok=True)
+    variants = [
+        ('default design', []),
+        ('paddle damping 2 %', paddle_damping(0.02, out)),
+        ('paddle damping 5 %', paddle_damping(0.05, out)),
+        ('ACS roll-off 3 rad/s', acs_rolloff(3.0)),
+        ('ACS roll-off 5 rad/s', acs_rolloff(5.0)),
+        ('ADCS gains x 0.7', adcs_gains(0.7)),
+        ('ADCS gains x 1.5', adcs_gains(1.5)),
+    ]
+    print('| variant | ' + ' | '.join(f'max error from {s:g} s [deg]' for s in FROM_S)
+          + f' | {BUDGET_DEG} deg from 20 s |')
+    print('| --- |' + ' --- |' * (len(FROM_S) + 1))
+    for index, (name, sets) in enumerate(variants):
+        figures = run(f'variant{index}', sets, out)
+        verdict = 'met' if figures[20.0] <= BUDGET_DEG else 'NOT met'
+        print(f'| {name} | ' + ' | '.join(f'{figures[s]:.4f}' for s in FROM_S)
+              + f' | {verdict} |', flush=True)
+    print(f'bags in {out}')
+
+
+if __name__ == '__main__':
+    main()
