@@ -14,14 +14,16 @@ def _vector(types, t_ns: int, x: float, frame: str) -> object:
         header=header, vector=types['geometry_msgs/msg/Vector3'](x=x, y=0.0, z=0.0))
 
 
-def write_run_bag(path: Path, storage: str = 'mcap') -> Path:
+def write_run_bag(path: Path, storage: str = 'mcap', chunk_compression: str = '') -> Path:
     """A small recorded-run-like bag: truth/beam, adcs/command, disturbance/torque and
-    truth/modes (200 coordinates) at 50 Hz for 30 s: three chunks of MCAP."""
+    truth/modes (200 coordinates) at 50 Hz for 30 s: three chunks of MCAP, uncompressed by
+    default (the damage cases flip bytes of the records themselves; the recorder's zstd
+    chunks have tests of their own, tests/test_bag_integrity.py)."""
     import numpy as np
 
     from apcs_bags.bag import TYPESTORE, BagWriter
     types = TYPESTORE.types
-    writer = BagWriter(path, storage)
+    writer = BagWriter(path, storage, chunk_compression)
     vector = 'geometry_msgs/msg/Vector3Stamped'
     for topic in ('/apcs/truth/beam', '/apcs/adcs/command', '/apcs/disturbance/torque'):
         writer.add_topic(topic, vector)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 
+import numpy as np
 import pytest
 import yaml
 
@@ -140,7 +141,61 @@ def test_a_recorded_bag_passes_the_integrity_check_with_every_crc_written(bag):
         for t in info['topics_with_message_count']}
     # the recorder's writer seals the file: the MCAP library validates every chunk's CRC and
     # the data section's, and each chunk's equals zlib's CRC-32 of its records (the spec)
+    # of its records uncompressed: the recorder's chunks are zstd
+    import zstandard
     with open(bag / info['relative_file_paths'][0], 'rb') as stream:
         records = list(StreamReader(stream, emit_chunks=True, validate_crcs=True).records)
     chunks = [r for r in records if isinstance(r, Chunk)]
-    assert chunks and all(c.uncompressed_crc == zlib.crc32(c.data) != 0 for c in chunks)
+    assert chunks and all(c.compression == 'zstd' for c in chunks)
+    assert all(c.uncompressed_crc == zlib.crc32(zstandard.ZstdDecompressor().decompress(
+        c.data, c.uncompressed_size)) != 0 for c in chunks)
+    assert info['compression_mode'] == '' and info['compression_format'] == ''  # as rosbag2's
+
+
+def test_the_bag_has_tf_of_every_tick_that_the_mcap_ros2_decoder_reads_as_the_truth(bag):
+    # /tf and /tf_static decoded by mcap-ros2-support from the schema in the file, against
+    # the truth topics rosbags reads, and the ETS-VI plant's APM mounting (the dynamics' plant)
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from apcs_bags.frames import rotate
+    from apcs_dynamics.plant import load_plant
+
+    tf, static = {}, []
+    with open(bag / _metadata(bag)['relative_file_paths'][0], 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        for schema, channel, message, ros in reader.iter_decoded_messages(
+                topics=['/tf', '/tf_static']):
+            assert schema.name == 'tf2_msgs/msg/TFMessage'
+            if channel.topic == '/tf_static':
+                static.append(ros)
+            else:
+                assert message.log_time not in tf            # one /tf per tick
+                tf[message.log_time] = {t.child_frame_id: t for t in ros.transforms}
+    truth = {}
+    for topic, stamp, msg in read_messages(bag, ['/apcs/truth/attitude', '/apcs/truth/apm',
+                                                 '/apcs/truth/beam']):
+        truth.setdefault(stamp, {})[topic.rsplit('/', 1)[1]] = msg
+    assert set(tf) == set(truth) and len(tf) > 200
+    sub = load_plant(REPO / 'ros2_ws/config/plants/ets6.yaml').subreflector
+    (mount,) = [t for m in static for t in m.transforms]
+    assert len(static) == 1 and (mount.header.frame_id, mount.child_frame_id) == ('body', 'apm')
+    p = mount.transform.translation
+    np.testing.assert_allclose((p.x, p.y, p.z), sub.boom_origin_B + sub.tip_position)
+    for stamp, frames in tf.items():
+        att = truth[stamp]['attitude'].quaternion
+        body = frames['body']
+        assert body.header.frame_id == 'reference'
+        assert (body.header.stamp.sec * 10**9 + body.header.stamp.nanosec) == stamp
+        r = body.transform.rotation
+        assert (r.x, r.y, r.z, r.w) == pytest.approx((att.x, att.y, att.z, att.w), abs=1e-15)
+        apm = truth[stamp]['apm']
+        angles = dict(zip(apm.name, apm.position))
+        r = frames['subreflector'].transform.rotation
+        x = rotate((r.x, r.y, r.z, r.w), (1.0, 0.0, 0.0))    # x turned by apm_az about y
+        assert x[2] == pytest.approx(-math.sin(angles['apm_az']), abs=1e-9)
+        # the beam frame's z axis in the reference frame: the beam angles (small)
+        r = frames['beam'].transform.rotation
+        z = rotate((att.x, att.y, att.z, att.w), rotate((r.x, r.y, r.z, r.w), (0, 0, 1)))
+        beam = truth[stamp]['beam'].vector
+        assert (-z[1], z[0]) == pytest.approx((beam.x, beam.y), abs=1e-9)

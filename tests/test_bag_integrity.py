@@ -67,8 +67,8 @@ def flip(path, at, bit=0):
     path.write_bytes(bytes(data))
 
 
-def small_bag(path, count=40, storage='mcap'):
-    writer = BagWriter(path, storage)
+def small_bag(path, count=40, storage='mcap', chunk_compression=''):
+    writer = BagWriter(path, storage, chunk_compression)   # uncompressed: bytes flipped in it
     writer.add_topic('/x', 'std_msgs/msg/Float64MultiArray')
     from apcs_bags.bag import TYPESTORE
     msg = TYPESTORE.types['std_msgs/msg/Float64MultiArray']
@@ -332,3 +332,41 @@ def test_apcs_replay_refuses_a_damaged_bag_before_ros_starts(run_bag, tmp_path, 
         f'name: {BEAM}', 'name: /apcs/truth/beem'))
     with pytest.raises(BagError, match='/apcs/truth/beem'):
         replay_node.replay(str(bag), 0.0, None, {}, True)
+
+
+# -- zstd chunks (what the recorder writes) ------------------------------------------------------
+@pytest.fixture(scope='module')
+def zstd_bag(tmp_path_factory):
+    return write_run_bag(tmp_path_factory.mktemp('zstd') / 'run', chunk_compression='zstd')
+
+
+def test_a_zstd_bag_has_every_chunk_compressed_with_the_crc_of_its_records(zstd_bag, run_bag):
+    import zstandard
+    chunks = [r for r in mcap_records(zstd_bag / 'run.mcap') if isinstance(r, Chunk)]
+    assert len(chunks) == 3 and all(c.compression == 'zstd' for c in chunks)
+    for chunk in chunks:              # zstandard (the mcap library's), not rosbags' backports
+        records = zstandard.ZstdDecompressor().decompress(chunk.data, chunk.uncompressed_size)
+        assert zlib.crc32(records) == chunk.uncompressed_crc != 0
+        assert len(chunk.data) < len(records) / 3
+    mcap_records(zstd_bag / 'run.mcap', emit_chunks=False, validate=True)  # no CRC error
+    assert read_raw(zstd_bag) == read_raw(run_bag)       # the same messages as uncompressed
+    assert check_bag(zstd_bag).topics == check_bag(run_bag).topics
+
+
+def test_a_flipped_bit_in_a_zstd_chunk_is_found_and_salvage_keeps_the_other_chunks(
+        zstd_bag, tmp_path):
+    (offset, chunk), = [c for n, c in enumerate(chunks_of(zstd_bag / 'run.mcap')) if n == 1]
+    bag = copy(zstd_bag, tmp_path)
+    flip(bag / 'run.mcap', offset + 9 + 40 + len(chunk.compression) + len(chunk.data) // 2, 3)
+    with pytest.raises(BagError, match=r'chunk 2 \(t .*apcs-bag-salvage'):
+        check_bag(bag)
+    result = salvage(bag, tmp_path / 'saved')
+    assert result.chunks == 2 and len(result.dropped) == 1 and 'chunk 2 (t ' in result.dropped[0]
+    original = read_raw(zstd_bag)
+    saved = read_raw(tmp_path / 'saved')
+    with Reader(zstd_bag) as reader:
+        stamps = {c.topic: [s for c2, s, _ in reader.messages() if c2.topic == c.topic]
+                  for c in reader.connections}
+    for topic, payloads in original.items():
+        assert saved[topic] == [p for p, t in zip(payloads, stamps[topic])
+                                if not chunk.message_start_time <= t <= chunk.message_end_time]

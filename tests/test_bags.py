@@ -56,6 +56,33 @@ def test_a_bag_cut_short_gives_back_every_complete_chunk(tmp_path):
     assert saved == payloads[:len(saved)]          # a prefix, every message complete
 
 
+def test_a_zstd_bag_cut_inside_a_chunk_keeps_exactly_the_chunks_before_the_cut(tmp_path):
+    # the mcap library's own reader says which chunks end before the cut and what they hold
+    import io
+
+    from mcap.records import Chunk
+    from mcap.stream_reader import StreamReader, breakup_chunk
+    payloads = write_bag(tmp_path / 'bag', 4000)
+    data = (tmp_path / 'bag' / 'bag.mcap').read_bytes()
+    stream = io.BytesIO(data)
+    ends = []                                   # (end offset, message count) of each chunk
+    for record in StreamReader(stream, emit_chunks=True).records:
+        if isinstance(record, Chunk):
+            assert record.compression == 'zstd'
+            ends.append((stream.tell(), sum(type(r).__name__ == 'Message'
+                                            for r in breakup_chunk(record))))
+    assert len(ends) >= 3
+    start_of_last = ends[-2][0] + 1000          # past chunk n-1 and its message index
+    for cut_at in (start_of_last + 200, (start_of_last + ends[-1][0]) // 2, ends[-1][0] - 1):
+        cut = tmp_path / f'cut{cut_at}.mcap'
+        cut.write_bytes(data[:cut_at])
+        result = salvage(cut, tmp_path / f'saved{cut_at}')
+        whole = [count for end, count in ends if end <= cut_at]
+        assert (result.chunks, result.messages) == (len(whole), sum(whole))
+        assert read_raw(tmp_path / f'saved{cut_at}')['/apcs/truth/modes'] == \
+            payloads[:sum(whole)]
+
+
 def test_the_salvage_command_reports_what_it_recovered(tmp_path):
     write_bag(tmp_path / 'bag', 3000)
     mcap = next((tmp_path / 'bag').glob('*.mcap'))

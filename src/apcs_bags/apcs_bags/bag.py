@@ -7,7 +7,8 @@ from collections import defaultdict
 from pathlib import Path
 
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
-from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer
+from rosbags.rosbag2 import (CompressionFormat, CompressionMode, Reader, ReaderError,
+                             StoragePlugin, Writer)
 from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, get_typestore
 
@@ -17,6 +18,7 @@ from .errors import BagError
 from .integrity import CheckedBag, check_bag, seal_mcap
 
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+CHUNK_COMPRESSIONS = ('zstd', '')    # of an MCAP bag's chunks ('': none)
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 
@@ -37,16 +39,26 @@ class BagWriter:
 
     Closing is idempotent; close it on every shutdown path (sqlite3 commits only at close).
     An MCAP bag is sealed at close: the CRCs of its chunks, data section and summary written
-    (rosbags leaves them zero), so that a damaged bag is found (``integrity.check_bag``)."""
+    (rosbags leaves them zero), so that a damaged bag is found (``integrity.check_bag``).
 
-    def __init__(self, path: str | Path, storage: str = 'mcap'):
+    ``chunk_compression`` (MCAP only): 'zstd' (the default: rosbags' storage compression, each
+    chunk of about 1 MiB of records compressed with zstd at its default level 3; rosbag2's
+    metadata.yaml then says no compression, as rosbag2's own MCAP plugin does with a
+    compression preset), or '' (none)."""
+
+    def __init__(self, path: str | Path, storage: str = 'mcap', chunk_compression: str = 'zstd'):
         if storage not in STORAGES:
             raise BagError(f'storage {storage!r} unknown; expected one of {list(STORAGES)}')
+        if chunk_compression not in CHUNK_COMPRESSIONS:
+            raise BagError(f'chunk compression {chunk_compression!r} unknown; expected one of '
+                           f'{list(CHUNK_COMPRESSIONS)}')
         self.path = Path(path)
         if self.path.exists():
             raise BagError(f'{self.path}: exists already; a bag is never overwritten')
         self.storage = storage
         self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
+        if storage == 'mcap' and chunk_compression == 'zstd':
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self._writer.open()
         self._connections = {}
         self.counts: dict[str, int] = defaultdict(int)

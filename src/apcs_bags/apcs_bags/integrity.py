@@ -634,7 +634,8 @@ def check_mcap(path: Path) -> Contents:
 
 def seal_mcap(path: Path) -> None:
     """Write, in place, the CRCs rosbags' MCAP writer leaves at zero (none available): of
-    every uncompressed chunk, of the data section and of the summary. The file's size and
+    every chunk (of its records uncompressed, as the spec says: a compressed chunk is
+    decompressed for it), of the data section and of the summary. The file's size and
     every other byte stay; any prefix of this work leaves a valid file (zero: no CRC).
 
     Raises:
@@ -643,7 +644,7 @@ def seal_mcap(path: Path) -> None:
     """
     try:
         _seal(path)
-    except (Cut, struct.error, UnicodeDecodeError, ValueError) as exc:
+    except (Cut, Damage, struct.error, UnicodeDecodeError, ValueError) as exc:
         raise BagError(f'{path}: cannot write its CRCs ({exc}); the bag is as rosbags wrote it') \
             from None
 
@@ -661,6 +662,10 @@ def _seal(path: Path) -> None:
                     if not crc and not compression:
                         struct.pack_into('<I', data, start + 24,
                                          zlib.crc32(memoryview(data)[at2 + 8:end]))
+                    elif not crc:            # the CRC is of the uncompressed records
+                        (length,) = struct.unpack_from('<Q', data, start + 16)
+                        raw = _decompress(data[at2 + 8:end], compression, length, 'a chunk')
+                        struct.pack_into('<I', data, start + 24, zlib.crc32(raw))
                 elif opcode == DATA_END:
                     struct.pack_into('<I', data, start, zlib.crc32(memoryview(data)[:at]))
                     summary = end

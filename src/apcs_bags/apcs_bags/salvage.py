@@ -3,30 +3,46 @@
     apcs-bag-salvage BROKEN OUTPUT
 
 A recorder that was killed leaves an MCAP file without its summary, footer or metadata.yaml,
-which rosbag2 and rosbags will not open. The file is a sequence of records (opcode, uint64
-length, content); rosbags writes schemas, channels and messages inside chunks of about 1 MiB.
-This reads the records in order, keeps the schemas, channels and messages of every intact
-chunk (its sizes and CRC checked, as ``apcs_bags.integrity`` checks them), drops a damaged
-chunk and goes on past it while the records around it are whole, stops at the first record
-that is cut off (or whose length is damaged), and writes what it kept to a new, complete bag at
-OUTPUT, with a true metadata.yaml. What was in the writer's last, unwritten chunk is lost (at
-most about 1 MiB), and so is every dropped chunk: the command names them.
+which rosbag2 and rosbags will not open. The file is a sequence of records; rosbags writes
+schemas, channels and messages inside chunks of about 1 MiB of records (zstd-compressed, as
+the recorder writes them, or not). This reads the file with the ``mcap`` library's
+non-seeking ``StreamReader`` (it needs no summary or footer), record by record; it keeps the
+schemas, channels and messages of every intact chunk (decompressed and its CRC validated by
+the library, ``breakup_chunk``), drops a damaged chunk and goes on past it while the records
+around it are whole, stops at the first record the library cannot read (cut off, or a damaged
+length), and writes what it kept to a new, complete bag at OUTPUT, with a true metadata.yaml.
+
+What a cut leaves: every chunk that ends before the cut, whole. The chunk the cut falls in is
+lost entirely, compressed or not: the library reads a chunk record whole before it
+decompresses it (a zstd frame cut short does not decompress), so at most about 1 MiB of
+records (the writer's chunk size, about 4 s of the default run) is lost, plus what the
+writer still held. The command names every dropped chunk and the bytes it could not read.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import stat
 import struct
 import sys
 from pathlib import Path
 from typing import NamedTuple
 
+import zstandard
+from mcap.exceptions import McapError
+from mcap.records import Channel, Chunk, Footer, Header, Message, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
+
 from apcs_common.cliargs import entry_point, existing_path, new_folder
 
 from .bag import TYPESTORE, BagError, BagWriter
-from .integrity import (CHANNEL, CHUNK, HEADER, MAGIC, MESSAGE, SCHEMA, Cut, Damage, mcap_string,
-                        parse_chunk, records)
+from .integrity import MAGIC, MAX_CHUNK_BYTES, chunk_name
+
+# what the mcap library raises on bytes that are not whole, valid records
+UNREADABLE = (McapError, struct.error, UnicodeDecodeError, ValueError, MemoryError)
+# ... and on a chunk whose records do not decompress or check (lz4 raises RuntimeError)
+DAMAGED_CHUNK = (*UNREADABLE, CRCValidationError, zstandard.ZstdError, RuntimeError)
 
 
 class Salvaged(NamedTuple):
@@ -35,16 +51,6 @@ class Salvaged(NamedTuple):
     topics: dict[str, int]
     lost_bytes: int
     dropped: list[str]                    # the damaged chunks left out, each with why
-
-
-def _complete(data: bytes, offset: int):
-    """(opcode, content start, content end) of the complete records from ``offset``; stops
-    at the first one cut off (or whose length runs past the file)."""
-    try:
-        for opcode, _, start, end in records(data, offset, len(data)):
-            yield opcode, start, end
-    except Cut:
-        return
 
 
 def _source(broken: Path) -> Path:
@@ -97,53 +103,65 @@ def salvage(broken: str | Path, output: str | Path) -> Salvaged:
     if len(data) == len(MAGIC):
         raise BagError(f'{source}: the file holds only the MCAP magic (8 bytes): no record was '
                        'written, nothing to salvage')
-    first = next(_complete(data, len(MAGIC)), None)
-    if first is None or first[0] != HEADER:
-        raise BagError(f'{source}: its header is cut short or damaged: nothing to salvage')
     schemas: dict[int, str] = {}
     channels: dict[int, tuple[str, str]] = {}
     messages: list[tuple[int, int, bytes]] = []
     dropped: list[str] = []
-    chunks = 0
-    end = len(MAGIC)
 
-    def take(opcode: int, content: bytes) -> None:
+    def take(record) -> None:
         # the first definition of an id holds (the summary repeats those of the data)
-        if opcode == SCHEMA:
-            (schema_id,) = struct.unpack_from('<H', content, 0)
-            schemas.setdefault(schema_id, mcap_string(content, 2, len(content))[0])
-        elif opcode == CHANNEL:
-            channel_id, schema_id = struct.unpack_from('<HH', content, 0)
-            topic, _ = mcap_string(content, 4, len(content))
-            channels.setdefault(channel_id, (topic, schemas.get(schema_id, '')))
-        elif opcode == MESSAGE:
-            channel_id, _, log_time, _ = struct.unpack_from('<HIQQ', content, 0)
-            messages.append((channel_id, log_time, content[22:]))
+        if isinstance(record, Schema):
+            schemas.setdefault(record.id, record.name)
+        elif isinstance(record, Channel):
+            channels.setdefault(record.id, (record.topic, schemas.get(record.schema_id, '')))
+        elif isinstance(record, Message):
+            messages.append((record.channel_id, record.log_time, bytes(record.data)))
 
-    number = 0
-    for opcode, start, end in _complete(data, len(MAGIC)):
-        if opcode == CHUNK:
+    stream = io.BytesIO(data)
+    records = StreamReader(stream, emit_chunks=True, record_size_limit=len(data)).records
+    chunks = number = 0
+    end = len(MAGIC)
+    first = True
+    while True:
+        try:
+            record = next(records)
+        except StopIteration:
+            break
+        except UNREADABLE:
+            if first:
+                raise BagError(f'{source}: its header is cut short or damaged: nothing to '
+                               'salvage') from None
+            break                           # cut off here, or a damaged length: the end
+        end = stream.tell()
+        if first:
+            first = False
+            if not isinstance(record, Header):
+                raise BagError(f'{source}: its header is cut short or damaged: nothing to '
+                               'salvage')
+        if isinstance(record, Chunk):
             number += 1
+            name = chunk_name(number, record.message_start_time, record.message_end_time)
+            if record.uncompressed_size > MAX_CHUNK_BYTES:
+                dropped.append(f'{name}: its header says {record.uncompressed_size} bytes of '
+                               f'records, more than {MAX_CHUNK_BYTES} (damaged)')
+                continue
             try:
-                chunk = parse_chunk(data, number, start - 9, start, end)
-                inner = [(op, chunk.records[s:e])
-                         for op, _, s, e in records(chunk.records, 0, len(chunk.records))]
-                kept = len(messages)
-                for op, record in inner:
-                    take(op, record)
-            except Damage as damage:
-                dropped.append(damage.text)
+                inner = breakup_chunk(record, validate_crc=True)
+            except CRCValidationError as exc:
+                dropped.append(f'{name}: CRC mismatch (stored 0x{exc.expected:08x}, computed '
+                               f'0x{exc.actual:08x})')
                 continue
-            except (struct.error, UnicodeDecodeError) as exc:
-                del messages[kept:]
-                dropped.append(f'chunk {number}: a damaged record ({exc})')
+            except DAMAGED_CHUNK as exc:
+                dropped.append(f'{name}: its records do not read ({type(exc).__name__}: '
+                               f'{" ".join(str(exc).split()) or "damaged"})')
                 continue
+            for inner_record in inner:
+                take(inner_record)
             chunks += 1
-        elif opcode in (SCHEMA, CHANNEL, MESSAGE):
-            try:
-                take(opcode, data[start:end])
-            except (struct.error, UnicodeDecodeError) as exc:
-                dropped.append(f'a damaged record at byte {start - 9} ({exc})')
+        elif isinstance(record, Footer):
+            break
+        else:
+            take(record)
     known = [m for m in messages if m[0] in channels]
     if not known:
         found = f' ({"; ".join(dropped)})' if dropped else ''

@@ -210,11 +210,14 @@ def with_recorder(system: System, output: Path, storage: str,
                   extra: dict[str, dict] | None = None) -> System:
     """The system with a recorder node writing to ``output`` (``extra``: the ``--set``
     values, which the recorder's pairing of truth/modes with /clock takes into account); its
-    progress covers every stream of ``recorded_streams`` (docs/LOCKSTEP.md section 6)."""
+    progress covers every stream of ``recorded_streams`` (docs/LOCKSTEP.md section 6), and it
+    gets the dynamics' plant file (the geometry of /tf, docs/BAGS.md)."""
     streams = recorded_streams(system, extra)
+    plant = dynamics_parameters(system, extra).get('plant_file')   # for /tf's geometry
     recorder = NodeSpec('recorder', 'apcs-record', 'apcs_bags.ros.recorder_node:RecorderNode',
                         (), {'output': str(output), 'storage': storage,
                              'headerless_every': headerless_every(system, extra),
+                             **({'plant_file': str(plant)} if plant else {}),
                              **({'expected_topics': list(streams),
                                  'expected_periods': list(streams.values())} if streams else {})},
                         package='apcs_bags')

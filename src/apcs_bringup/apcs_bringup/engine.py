@@ -217,10 +217,20 @@ class Engine:
 
     def _open_bag(self, path: Path, storage: str, writer: str) -> None:
         from apcs_bags.bag import BagWriter
+        from apcs_bags.frames import DEFAULT_GEOMETRY, geometry_of_plant
+        from apcs_bags.tfstream import TF_TOPICS, TfStream
         from apcs_bags.topics import CONTRACT_TOPICS, HEADERLESS
         from apcs_bags.writer_process import BagWriterProcess
         topics = {absolute(topic, self.system.namespace): kind
                   for topic, kind in CONTRACT_TOPICS.items()}
+        sim = getattr(self.dynamics, 'sim', None)       # /tf and /tf_static, as the recorder's
+        geometry = DEFAULT_GEOMETRY if sim is None else geometry_of_plant(sim.plant.params)
+        self._tf = TfStream(self.system.namespace, geometry,
+                            {absolute(topic, self.system.namespace): period
+                             for core in self.cores.values()
+                             for topic, period in core.output_periods.items()})
+        recorded = topics
+        topics = {**topics, **TF_TOPICS}
         if writer == 'process':
             self._bag = BagWriterProcess(path, storage, topics)
         elif writer == 'inline':
@@ -229,7 +239,7 @@ class Engine:
                 self._bag.add_topic(topic, kind)
         else:
             raise ConfigurationError(f"writer {writer!r}; expected 'process' or 'inline'")
-        self._recorded = {topic: kind in HEADERLESS for topic, kind in topics.items()}
+        self._recorded = {topic: kind in HEADERLESS for topic, kind in recorded.items()}
         self._flushed = 0
 
     # -- the loop ----------------------------------------------------------------------------
@@ -345,10 +355,14 @@ class Engine:
             if topic == CLOCK:
                 self._latest_clock = stamp
         self._bag.write(topic, stamp, data)
+        for tf_topic, tf_stamp, tf_data in self._tf.take(topic, stamp, data):
+            self._bag.write(tf_topic, tf_stamp, tf_data)
 
     def _close_bag(self) -> dict[str, int]:
         if self._bag is None:
             return {}
+        for tf_topic, tf_stamp, tf_data in self._tf.finish():
+            self._bag.write(tf_topic, tf_stamp, tf_data)
         self._bag.close()
         return dict(self._bag.counts)
 

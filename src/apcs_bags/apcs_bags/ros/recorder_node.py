@@ -29,6 +29,12 @@ a child process that writes the bag (``apcs_bags.writer_process``: every 0.1 s o
 time or 1 MiB, and at the end), which takes the bag's cost off the recorder's thread and
 closes the bag even if the recorder is killed (SIGKILL included: the bag keeps what was handed
 over and needs no salvage); 'inline' writes the bag in this node.
+
+The recorder also writes ``/tf`` and ``/tf_static`` (tf2_msgs/msg/TFMessage), which no node
+publishes (tf2_msgs has no PyPI wheel): ``apcs_bags.tfstream`` makes them from the truth it
+records, one /tf per tick, and /tf_static once at the start; parameter ``plant_file`` (apcs-launch
+--record passes the dynamics' plant) gives the APM's position and drive axes
+(``apcs_bags.frames``; without it, ETS-VI's axes and the APM at the body origin).
 """
 
 from __future__ import annotations
@@ -54,6 +60,8 @@ from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import NodeConfigurationError, run_node
 
 from ..bag import STORAGES, BagWriter, header_stamp
+from ..frames import DEFAULT_GEOMETRY, Geometry, load_geometry
+from ..tfstream import TF_TOPICS, TfStream
 from ..writer_process import BagWriterProcess
 from ..topics import CONTRACT_TOPICS, HEADERLESS, absolute
 
@@ -72,6 +80,7 @@ class RecorderSettings(NamedTuple):
     writer: str                 # 'auto', 'inline' or 'process'
     headerless_every: int
     expected: dict[str, int]    # topic (as given) -> period [ns]
+    geometry: Geometry          # of /tf and /tf_static (the plant's, or the default)
 
 
 def recorder_settings(params, name: str = 'recorder', namespace: str = '/') -> RecorderSettings:
@@ -88,6 +97,9 @@ def recorder_settings(params, name: str = 'recorder', namespace: str = '/') -> R
                         '', kind='string[]')
     periods = params.get('expected_periods', [], 'the period of each expected topic', 's',
                          kind='double[]')
+    plant_file = params.get('plant_file', '', "the plant file of the run, for /tf's geometry "
+                            "(a path or package://; '': ETS-VI's drive axes, the APM at the "
+                            'body origin)', '')
     if not isinstance(output, str) or not output:
         given = 'is empty' if output == '' else f'{output!r}'
         raise ConfigurationError(f'parameter output {given}; expected a bag folder path')
@@ -99,8 +111,13 @@ def recorder_settings(params, name: str = 'recorder', namespace: str = '/') -> R
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ConfigurationError(f'parameter headerless_every {every!r}; expected an '
                                  'integer >= 1')
+    if not isinstance(plant_file, str):
+        raise ConfigurationError(f'parameter plant_file {plant_file!r}; expected a plant file '
+                                 "path, or '' for none")
+    geometry = load_geometry(plant_file) if plant_file else DEFAULT_GEOMETRY
     return RecorderSettings(output, storage, writer, every,
-                            expected_streams(list(topics or []), list(periods or []), namespace))
+                            expected_streams(list(topics or []), list(periods or []), namespace),
+                            geometry)
 
 
 def expected_streams(topics: list, periods: list, namespace: str = '/') -> dict[str, int]:
@@ -132,7 +149,7 @@ class RecorderNode(BusNode):
         self._headerless: dict[str, tuple[int, deque]] = {}   # topic -> (count, waiting)
         try:
             params = NodeParameters(self)
-            output, storage, writer, every, expected = recorder_settings(
+            output, storage, writer, every, expected, geometry = recorder_settings(
                 params, self.get_name(), self.get_namespace())
             params.check_unknown()         # a misspelled name, refused as by the other nodes
         except ApcsError as exc:
@@ -141,6 +158,9 @@ class RecorderNode(BusNode):
             writer = 'process'
         namespace = self.get_namespace()
         topics = {absolute(topic, namespace): msgtype for topic, msgtype in CONTRACT_TOPICS.items()}
+        topics.update(TF_TOPICS)                 # written by the recorder itself
+        self._tf = TfStream(namespace, geometry, {absolute(topic, namespace): period
+                                                  for topic, period in expected.items()})
         try:
             if writer == 'process':
                 self._bag = BagWriterProcess(output, storage, topics)
@@ -185,6 +205,8 @@ class RecorderNode(BusNode):
     def _write(self, topic: str, stamp: int, data: bytes) -> None:
         """Hand one message to the bag writer, and count it in its stream's progress."""
         self._bag.write(topic, stamp, data)
+        for tf_topic, tf_stamp, tf_data in self._tf.take(topic, stamp, data):
+            self._bag.write(tf_topic, tf_stamp, tf_data)
         stream = self._streams.get(topic)
         if stream is not None and stamp > stream[1]:
             stream[1] = stamp
@@ -324,11 +346,16 @@ class RecorderNode(BusNode):
             for topic, (count, waiting) in self._headerless.items():
                 while waiting:                   # their /clock never came: the latest one
                     self._bag.write(topic, self._latest_clock, waiting.popleft())
+            for tf_topic, tf_stamp, tf_data in self._tf.finish():
+                self._bag.write(tf_topic, tf_stamp, tf_data)
             self._bag.close()
         finally:                                 # a bag error is the runner's to report
             super().destroy_node()
         counts = ', '.join(f'{t} {n}' for t, n in sorted(self._bag.counts.items()))
         print(f'closed {self._bag.path}: {counts}', flush=True)   # rosout may be gone
+        if self._tf.undecodable:
+            print(f'{self._tf.undecodable} ticks of truth did not decode: no /tf for them',
+                  flush=True)
 
 
 def main(args=None) -> int:
