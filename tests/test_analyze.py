@@ -3,12 +3,15 @@ errors on bad input."""
 
 import json
 import math
+import re
 import subprocess
+from pathlib import Path
 
 import numpy as np
+import pytest
 
 from apcs_bags.bag import TYPESTORE, BagWriter
-from launching import BIN
+from launching import BIN, launch
 
 TAU = 0.5          # [s] first-order beam response to the command step
 STEP = math.radians(0.05)
@@ -77,3 +80,68 @@ def test_bad_inputs_are_named(tmp_path):
     run = analyze(tmp_path / 'bag')
     assert run.returncode == 2 and str(tmp_path / 'bag') in run.stderr
     assert 'Traceback' not in run.stderr
+
+
+# -- a recorded run of the default system (in-process engine: 14 s simulated in about 1 s) --
+REPO = Path(__file__).resolve().parents[1]
+PLANT = REPO / 'ros2_ws/config/plants/ets6.yaml'
+BUDGET = REPO / 'ros2_ws/config/budgets/ets6.yaml'
+
+
+@pytest.fixture(scope='module')
+def recorded_run(tmp_path_factory):
+    bag = tmp_path_factory.mktemp('ets6_inprocess') / 'bag'
+    run = launch(REPO / 'ros2_ws/config/systems/ets6.yaml', '--engine', 'inprocess',
+                 '--duration', '14', record=bag, timeout=120)
+    assert run.returncode == 0, run.output[-3000:]
+    return bag
+
+
+def test_the_parts_of_a_recorded_beam_error_add_up_to_it(recorded_run):
+    from apcs_bags.analyze import _load_plant, contributors, load
+    from apcs_bags.pointing import _held
+    from apcs_sensors.kinds import KINDS
+
+    data = load(recorded_run, '/apcs', {})
+    command = _held(data['command'], data['beam'].time)
+    parts = contributors(data, command, _load_plant(PLANT))
+    # Eq. 24: beam - command = body + (drive - command) + boom + reflectors, sample by sample
+    total = sum(parts[k] for k in ('body', 'drive', 'boom', 'reflectors'))
+    np.testing.assert_allclose(total, parts['total'], rtol=0, atol=1e-9)
+    assert all(np.abs(parts[k]).max() > 1e-7 for k in ('body', 'drive', 'boom', 'reflectors'))
+    # the RF sensor's error is its white noise: the standard deviation it was configured with
+    sigma = np.degrees(KINDS['rf'].defaults.noise)
+    np.testing.assert_allclose(parts['sensor_noise'].std(axis=0), sigma, rtol=0.1)
+
+
+def test_the_report_of_a_recorded_run_ends_with_its_verdict(recorded_run, tmp_path):
+    run = analyze(recorded_run, '--plant', PLANT, '--budget', BUDGET, '--out', tmp_path)
+    assert run.returncode == 0, run.stderr
+    figures = json.loads((tmp_path / 'analysis.json').read_text())
+    text = (tmp_path / 'analysis.md').read_text()
+    assert run.stdout.rstrip('\n') == text.rstrip('\n')
+    verdict = text[text.index('## Verdict'):]
+    assert figures['verdict'] and len(figures['verdict']) == 3
+    failed = []
+    for v in figures['verdict']:
+        index = figures['ecss'][v['contributor']][v['index']][v['axis']]['value_deg']
+        assert v['measured_deg'] == index          # JSON keeps the float whole
+        assert v['met'] is (index <= v['bound_deg'])
+        row = next(line for line in verdict.splitlines() if line.startswith(f'| {v["budget"]} |'))
+        assert row.endswith('| NOT met |' if not v['met'] else '| met |')
+        if not v['met']:
+            failed.append(v['budget'])
+    last = text.strip().splitlines()[-1]
+    if failed:
+        assert last.startswith('**Budget NOT met: ') and all(name in last for name in failed)
+    else:
+        assert last == 'Every budget is met.'
+    # numbers to their meaning: no float written with its 16 digits
+    assert not re.search(r'\d\.\d{7,}', text), re.search(r'.*\d\.\d{7,}.*', text).group(0)
+    # the observation leaves out the step's transient, up to its settling time
+    (step,) = figures['steps']
+    excluded = figures['observation']['excluded_transients_s']
+    np.testing.assert_allclose(excluded, [[step['time_s'],
+                                           step['time_s'] + step['settling_time_s']]])
+    assert figures['modal_frequencies_hz'] and figures['plots'] == ['pointing_psd.png',
+                                                                    'modes_psd.png']
