@@ -251,13 +251,6 @@ def with_viewer(system: System, port: int, host: str, wait: str,
     ``host:port``: the dynamics waits for it at t = 0 and never leads its progress by more
     than its progress_window, as for the recorder (``with_recorder``)."""
     import json
-    shown = run_parameters(system, extra)
-    viewer = NodeSpec('viewer', 'apcs-view', 'apcs_viewer.ros.node:ViewerNode', (),
-                      # the JSON text single-quoted: rcl reads -p values as YAML, and an
-                      # unquoted {...} would be a mapping, not the string parameter
-                      {'host': host, 'port': port, 'wait': wait, 'run_parameters':
-                       "'" + json.dumps(shown, default=str).replace("'", "''") + "'"},
-                      package='apcs_viewer')
     nodes = []
     for spec in system.nodes:
         if spec.name == 'dynamics':
@@ -266,7 +259,15 @@ def with_viewer(system: System, port: int, host: str, wait: str,
             params['progress_topics'] = [*params.get('progress_topics', []), 'viewer/progress']
             spec = dataclasses.replace(spec, parameters=params)
         nodes.append(spec)
-    return dataclasses.replace(system, nodes=(viewer, *nodes))
+    system = dataclasses.replace(system, nodes=tuple(nodes))
+    shown = run_parameters(system, extra)          # as the nodes get them, viewer included
+    viewer = NodeSpec('viewer', 'apcs-view', 'apcs_viewer.ros.node:ViewerNode', (),
+                      # the JSON text single-quoted: rcl reads -p values as YAML, and an
+                      # unquoted {...} would be a mapping, not the string parameter
+                      {'host': host, 'port': port, 'wait': wait, 'run_parameters':
+                       "'" + json.dumps(shown, default=str).replace("'", "''") + "'"},
+                      package='apcs_viewer')
+    return dataclasses.replace(system, nodes=(viewer, *system.nodes))
 
 
 def live_port(live: int | str) -> int:

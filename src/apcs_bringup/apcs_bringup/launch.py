@@ -2,6 +2,7 @@
 
     apcs-launch SYSTEM.yaml [--duration SECONDS] [--engine processes|composed|inprocess]
                             [--compose] [--domain-id N] [--realtime] [--record DIR]
+                            [--live [PORT] [--live-host ADDRESS] [--live-wait first|all|none]]
 
 Transports (``--engine``; all give the same run, byte for byte, docs/LOCKSTEP.md):
 
@@ -23,6 +24,9 @@ without the dynamics (``--only``) ends when the dynamics, run by another launch,
 - their output is forwarded line by line, prefixed with the node's name; a Fast DDS
   "XMLPARSER Error" line is fatal (the profile was ignored);
 - Ctrl-C or SIGTERM stops them all (SIGINT, then SIGTERM, then SIGKILL after grace periods);
+- with ``--live`` the viewer (``apcs_viewer``, docs/LIVE.md) starts first, and the other
+  nodes only once it prints its ready line (a Foxglove client has subscribed, by default);
+  it is stopped last, with the recorder, after the drain;
 - the run ends when the dynamics exits: status 0 when it finished (end_time reached) and no
   node died, else the failing node is named and the status is non-zero. Another node dying
   ends the run at once (``on_node_exit: stop``, the default) or is reported and left to the
@@ -57,6 +61,8 @@ EXIT_NODE_FAILED = 1
 EXIT_CONFIGURATION = 2
 WATCH = 'end-watch'   # a part without the dynamics: ends when it has (ros/watch.py)
 READY = 'watching /clock'     # the watcher's line once it watches
+VIEWER = 'viewer'             # the live viewer (--live): started first, stopped last
+DRAINED = ('recorder', VIEWER)  # stopped after the others, and after a drain
 
 
 class _RunOver(Exception):
@@ -185,7 +191,7 @@ def runner_labels(system: System, compose: bool) -> set[str]:
     composed = {name for members in containers.values() for name in members}
     return set(containers) | {
         spec.name for spec in system.nodes if spec.name not in composed and (
-            Path(spec.executable).name == 'apcs-record'
+            Path(spec.executable).name in ('apcs-record', 'apcs-view')
             or (not spec.core and core_path(spec) is not None))}
 
 
@@ -226,6 +232,10 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
     fatal = threading.Event()
     stop = threading.Event()
     runners = runner_labels(system, compose)
+    ready_lines = {WATCH: READY}
+    if any(spec.name == VIEWER for spec in system.nodes):
+        from apcs_viewer.live import ready_line
+        ready_lines[VIEWER] = ready_line(system.node(VIEWER).parameters.get('wait', 'first'))
 
     def on_signal(number, _frame):
         print(f'[apcs-launch] {signal.Signals(number).name}: stopping every node', flush=True)
@@ -237,8 +247,7 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
     try:
         for label, command in commands:
             try:
-                processes.append(Process(label, command, env, fatal,
-                                         READY if label == WATCH else None,
+                processes.append(Process(label, command, env, fatal, ready_lines.get(label),
                                          runner=label in runners or label == WATCH))
             except OSError as exc:      # e.g. a script without its #! line (ENOEXEC)
                 print(f'[apcs-launch] error: {label}: cannot start {command[0]}: '
@@ -251,6 +260,17 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
                 print(f'[apcs-launch] error: {WATCH} exited with status '
                       f'{processes[-1].popen.returncode} before it watched', flush=True)
                 status = EXIT_NODE_FAILED
+                raise _RunOver
+            if label == VIEWER and not _ready(processes[-1], stop):
+                if stop.is_set():
+                    raise _RunOver
+                viewer = processes[-1]
+                viewer.join_output()
+                code = viewer.popen.returncode
+                print(f'apcs-launch: error: {VIEWER}: '
+                      f'{viewer.last_error or f"exited with status {code}"} (before the run '
+                      'started)', file=sys.stderr, flush=True)
+                status = EXIT_CONFIGURATION if code == EXIT_CONFIGURATION else EXIT_NODE_FAILED
                 raise _RunOver
         dynamics_label = next((label for label, _ in commands
                                if label in ('dynamics', WATCH)), None)
@@ -309,8 +329,8 @@ def _run_processes(system: System, duration: float | None, compose: bool, domain
 
 
 def _ready(process: Process, stop: threading.Event) -> bool:
-    """Whether the watcher of a part (``ros/watch.py``) watches, before the part's nodes
-    start (False: it exited, or Ctrl-C)."""
+    """Whether the watcher of a part (``ros/watch.py``) watches, or the live viewer lets the
+    run start, before the other nodes start (False: it exited, or Ctrl-C)."""
     while not process.ready.wait(0.05):
         if process.popen.poll() is not None or stop.is_set():
             return process.ready.is_set()
@@ -356,10 +376,11 @@ def run_engine(system: System, duration: float | None, realtime: bool,
 
 
 def shutdown(processes: list[Process]) -> None:
-    """Stop every process: the recorder last, after a drain, so that what the others sent is
-    written; each gets SIGINT, then SIGTERM and SIGKILL if it does not stop in time."""
-    recorders = [p for p in processes if p.label == 'recorder']
-    others = [p for p in processes if p.label != 'recorder']
+    """Stop every process: the recorder and the viewer last, after a drain, so that what the
+    others sent is written and forwarded; each gets SIGINT, then SIGTERM and SIGKILL if it
+    does not stop in time."""
+    recorders = [p for p in processes if p.label in DRAINED]
+    others = [p for p in processes if p.label not in DRAINED]
     _stop(others)
     if recorders and any(p.popen.poll() is None for p in recorders):
         time.sleep(DRAIN_S)
@@ -397,6 +418,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--record', metavar='DIR', help='record every topic to this bag folder')
     parser.add_argument('--storage', default='mcap', choices=('mcap', 'sqlite3'),
                         help='bag storage (with --record)')
+    parser.add_argument('--live', nargs='?', const='8765', metavar='PORT',
+                        help='watch the run live in Foxglove: a WebSocket server on PORT '
+                        '(default 8765) of --live-host; the run starts once a client has '
+                        'subscribed (--live-wait; docs/LIVE.md)')
+    parser.add_argument('--live-host', metavar='ADDRESS',
+                        help='the address the live view listens on (default 127.0.0.1, this '
+                        'host only)')
+    parser.add_argument('--live-wait', default='first', choices=('first', 'all', 'none'),
+                        help='with --live, start the run once a client has subscribed to a '
+                        'channel (first, the default), once every channel has a subscriber '
+                        '(all), or at once (none)')
     parser.add_argument('--only', metavar='NODE,...',
                         help='start only these nodes (the rest run elsewhere, e.g. another host)')
     parser.add_argument('--set', action='append', default=[], metavar='NODE.PARAM=VALUE',
@@ -411,7 +443,8 @@ def main(argv: list[str] | None = None) -> int:
                      engine=args.engine or ('composed' if args.compose else 'processes'),
                      compose=args.compose, duration=args.duration, domain_id=args.domain_id,
                      realtime=args.realtime, record=args.record, storage=args.storage,
-                     only=args.only, sets=args.set)
+                     only=args.only, sets=args.set, live=args.live,
+                     live_host=args.live_host, live_wait=args.live_wait)
         if args.check:
             print(f'apcs-launch: ok: {plan.summary()}', flush=True)
             return 0
