@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from apcs_common import fmt
 from apcs_common.cliargs import entry_point, output_folder, ros_namespace
 from apcs_common.errors import ApcsError
 
@@ -97,6 +98,7 @@ def pointing_figures(series: dict[str, Series]) -> dict:
     figures = {
         'duration_s': float(beam.time[-1] - beam.time[0]),
         'samples': int(beam.time.size),
+        'tick_s': float(np.median(np.diff(beam.time))) if beam.time.size > 1 else None,
         'budget_deg': BUDGET_DEG,
         'peak_error_deg': float(magnitude.max()),
         'rms_error_deg': float(np.sqrt(np.mean(magnitude ** 2))),
@@ -136,21 +138,28 @@ def pointing_figures(series: dict[str, Series]) -> dict:
 
 
 def report(figures: dict) -> str:
-    lines = [f'pointing error (truth/beam - adcs/command) over {figures["duration_s"]:.1f} s:',
+    """The figures as text, numbers written by ``apcs_common.fmt`` (to the 0.01 s tick)."""
+    tick = figures.get('tick_s')
+    lines = [f'pointing error (truth/beam - adcs/command) over '
+             f'{fmt.seconds(figures["duration_s"], tick)}:',
              f'  whole run, command step transients included: peak '
-             f'{figures["peak_error_deg"]:.5f} deg, RMS {figures["rms_error_deg"]:.5f} deg']
+             f'{fmt.deg(figures["peak_error_deg"])}, RMS {fmt.deg(figures["rms_error_deg"])}']
     for d in figures['disturbances']:
         if d['peak_error_deg'] is None:
-            lines.append(f'  disturbance at {d["start_s"]:.2f} s: no beam sample after it')
+            lines.append(f'  disturbance at {fmt.seconds(d["start_s"], tick)}: no beam sample '
+                         'after it')
             continue
         verdict = 'within' if d['within_budget'] else 'EXCEEDS'
-        lines.append(f'  disturbance at {d["start_s"]:.2f} s for {d["duration_s"]:.2f} s: peak '
-                     f'error after it {d["peak_error_deg"]:.5f} deg ({verdict} the '
-                     f'{figures["budget_deg"]} deg budget)')
+        lines.append(f'  disturbance at {fmt.seconds(d["start_s"], tick)} for '
+                     f'{fmt.seconds(d["duration_s"], tick)}: peak error after it '
+                     f'{fmt.deg(d["peak_error_deg"])} ({verdict} the '
+                     f'{fmt.deg(figures["budget_deg"])} budget)')
     for s in figures['steps']:
         settle = ('not settled' if s['settling_time_s'] is None else
-                  f'settled within {s["tolerance_deg"]:.2g} deg after {s["settling_time_s"]:.2f} s')
-        lines.append(f'  command step of {s["size_deg"]:.4f} deg at {s["time_s"]:.2f} s: {settle}')
+                  f'settled within {fmt.deg(s["tolerance_deg"], 2)} after '
+                  f'{fmt.seconds(s["settling_time_s"], tick)}')
+        lines.append(f'  command step of {fmt.deg(s["size_deg"])} at '
+                     f'{fmt.seconds(s["time_s"], tick)}: {settle}')
     return '\n'.join(lines)
 
 

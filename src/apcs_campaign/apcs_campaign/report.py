@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from apcs_common import fmt
+
 from .metrics import LOWER_IS_WORSE, METRICS
 from .run import Prepared
 
@@ -109,12 +111,9 @@ def _counts(total: int) -> list[int]:
 
 
 def _fmt(value, unit: str = '') -> str:
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return 'n/a'
-    magnitude = abs(value)
-    text = (f'{value:.3g}' if magnitude and (magnitude < 1e-3 or magnitude >= 1e4)
-            else f'{value:.4g}')
-    return f'{text} {unit}'.strip()
+    """A figure of the report, by the project's one number format (``apcs_common.fmt``):
+    a percentage as such, anything else to 4 significant digits with its unit."""
+    return fmt.percent(value) if unit == '%' else fmt.number(value, unit)
 
 
 def _unit(name: str) -> str:
@@ -140,9 +139,9 @@ def markdown(summary: dict, extra: str = '') -> str:
     for name, m in summary['metrics'].items():
         unit = _unit(name)
         meets = m.get('meets_budget')
-        budget = (f'{_fmt(meets["probability"] * 100)} % ({meets["runs"]}/{meets["of"]}; '
-                  f'{_fmt(meets["interval"][0] * 100)}-{_fmt(meets["interval"][1] * 100)} %)'
-                  if meets else '')
+        budget = (f'{fmt.percent(meets["probability"] * 100)} ({meets["runs"]}/{meets["of"]}; '
+                  f'{fmt.percent(meets["interval"][0] * 100)} - '
+                  f'{fmt.percent(meets["interval"][1] * 100)})' if meets else '')
         worst = m.get('worst', {})
         bound = '' if m.get('budget') is None else (
             ('>= ' if m.get('budget_is') == 'min' else '<= ') + _fmt(m['budget'], unit))
