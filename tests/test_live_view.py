@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from apcs_bags.tfstream import TF_TOPICS
 from apcs_bags.topics import CONTRACT_TOPICS, HEADERLESS, absolute
 from launching import BIN, REPO, domain_id, read_bag, stop
 
@@ -69,7 +70,8 @@ def client() -> Path:
 
 # every node publishes /diagnostics: the client gets them in the order they arrive, the bag
 # holds them in stamp order
-SEVERAL_PUBLISHERS = {'/diagnostics'}
+# (/tf: each tick once its truth has come, which the viewer and the recorder may see apart)
+SEVERAL_PUBLISHERS = {'/diagnostics', '/tf'}
 
 
 def ordered(values: list) -> list:
@@ -177,7 +179,7 @@ def test_the_client_decodes_every_message_of_the_bag_with_equal_values(live_run)
     result, bag, output = live_run
     assert result['errors'] == []
     recorded = read_bag(bag)
-    topics = {absolute(topic, NAMESPACE) for topic in CONTRACT_TOPICS}
+    topics = {absolute(topic, NAMESPACE) for topic in CONTRACT_TOPICS} | set(TF_TOPICS)
     assert set(result['messages']) == topics
     for topic in sorted(topics):
         got = [item['value'] for item in result['messages'][topic]]
@@ -192,7 +194,7 @@ def test_the_client_decodes_every_message_of_the_bag_with_equal_values(live_run)
 
 def test_every_channel_is_cdr_with_the_ros2msg_schema_of_its_contract_type(live_run):
     result, _, _ = live_run
-    for topic, msgtype in CONTRACT_TOPICS.items():
+    for topic, msgtype in {**CONTRACT_TOPICS, **TF_TOPICS}.items():
         channel = result['channels'][absolute(topic, NAMESPACE)]
         assert channel == {'schemaName': msgtype, 'encoding': 'cdr',
                            'schemaEncoding': 'ros2msg'}, topic
@@ -201,7 +203,7 @@ def test_every_channel_is_cdr_with_the_ros2msg_schema_of_its_contract_type(live_
 def test_the_log_time_of_a_message_with_a_header_is_its_stamp(live_run):
     result, bag, _ = live_run
     recorded = read_bag(bag)
-    for topic, msgtype in CONTRACT_TOPICS.items():
+    for topic, msgtype in {**CONTRACT_TOPICS, **TF_TOPICS}.items():
         if msgtype in HEADERLESS:
             continue
         name = absolute(topic, NAMESPACE)

@@ -261,11 +261,16 @@ def with_viewer(system: System, port: int, host: str, wait: str,
         nodes.append(spec)
     system = dataclasses.replace(system, nodes=tuple(nodes))
     shown = run_parameters(system, extra)          # as the nodes get them, viewer included
+    plant = dynamics_parameters(system, extra).get('plant_file')   # for /tf's geometry
+    streams = recorded_streams(system, extra)                    # for /tf's ticks
     viewer = NodeSpec('viewer', 'apcs-view', 'apcs_viewer.ros.node:ViewerNode', (),
                       # the JSON text single-quoted: rcl reads -p values as YAML, and an
                       # unquoted {...} would be a mapping, not the string parameter
                       {'host': host, 'port': port, 'wait': wait, 'run_parameters':
-                       "'" + json.dumps(shown, default=str).replace("'", "''") + "'"},
+                       "'" + json.dumps(shown, default=str).replace("'", "''") + "'",
+                       **({'plant_file': str(plant)} if plant else {}),
+                       **({'expected_topics': list(streams),
+                           'expected_periods': list(streams.values())} if streams else {})},
                       package='apcs_viewer')
     return dataclasses.replace(system, nodes=(viewer, *system.nodes))
 

@@ -1,7 +1,9 @@
 """The live view of a run, without ROS: a foxglove-sdk WebSocket server with one channel per
 contract topic (docs/LIVE.md).
 
-Each contract topic (``apcs_bags.topics.CONTRACT_TOPICS``) is a channel of encoding ``cdr``
+Each contract topic (``apcs_bags.topics.CONTRACT_TOPICS``), and ``/tf`` and ``/tf_static``
+(tf2_msgs/msg/TFMessage, which no node publishes: made from the truth by
+``apcs_bags.tfstream``, as the recorder writes them into a bag), is a channel of encoding ``cdr``
 with its ``ros2msg`` schema: the full concatenated message definition, as rosbag2 writes it
 into MCAP (rosbags' typestore generates it). The viewer forwards each message's CDR bytes
 unchanged, with its simulated time as log time; ``/clock`` is also the server's time (the
@@ -21,9 +23,11 @@ import threading
 from typing import Any, NamedTuple
 
 from apcs_bags.bag import TYPESTORE
+from apcs_bags.frames import DEFAULT_GEOMETRY, Geometry, load_geometry
+from apcs_bags.tfstream import TF_TOPICS
 from apcs_bags.topics import CONTRACT_TOPICS, absolute
 from apcs_common.errors import ConfigurationError
-from apcs_common.params import choice, integer, string
+from apcs_common.params import choice, integer, numbers, string, strings
 
 DEFAULT_HOST = '127.0.0.1'
 DEFAULT_PORT = 8765
@@ -47,6 +51,8 @@ class ViewerSettings(NamedTuple):
     wait: str                       # 'first', 'all' or 'none'
     backlog: int                    # messages queued per client
     parameters: dict[str, Any]      # parameter name -> value, as the clients see them
+    geometry: Geometry              # of /tf and /tf_static (the plant's, or the default)
+    expected: dict[str, int]        # truth streams of the run: absolute topic -> period [ns]
 
 
 def viewer_settings(params, name: str = 'viewer', namespace: str = '/') -> ViewerSettings:
@@ -64,8 +70,23 @@ def viewer_settings(params, name: str = 'viewer', namespace: str = '/') -> Viewe
     text = params.get('run_parameters', '{}', "the run's parameters shown to clients, a JSON "
                       'object of name -> value (apcs-launch --live sets them)', '',
                       rule=string())
+    plant_file = params.get('plant_file', '', "the plant file of the run, for /tf's geometry "
+                            "(apcs-launch --live sets the dynamics'; empty: ETS-VI's axes)", '',
+                            rule=string())
+    topics = params.get('expected_topics', [], 'the streams of the run (apcs-launch --live: '
+                        'those its nodes publish), for the ticks of /tf', '', kind='string[]',
+                        rule=strings())
+    periods = params.get('expected_periods', [], 'the period of each expected topic', 's',
+                         kind='double[]', rule=numbers(above=0))
     check_address(host, port, probe=False)
-    return ViewerSettings(host, port, wait, backlog, run_parameters(text))
+    if len(topics) != len(periods):
+        raise ConfigurationError(f'parameters expected_topics {list(topics)} and '
+                                 f'expected_periods {list(periods)}: expected one period per '
+                                 'topic')
+    expected = {absolute(topic, namespace): round(period * 1e9)
+                for topic, period in zip(topics, periods)}
+    geometry = load_geometry(plant_file) if plant_file else DEFAULT_GEOMETRY
+    return ViewerSettings(host, port, wait, backlog, run_parameters(text), geometry, expected)
 
 
 def run_parameters(text: str) -> dict[str, Any]:
@@ -179,13 +200,14 @@ class LiveServer:
         self.settings = settings
         self.topics = {absolute(topic, namespace): msgtype
                        for topic, msgtype in CONTRACT_TOPICS.items()}
+        self.channel_types = {**self.topics, **TF_TOPICS}
         self._context = Context()
         self._listener = _Listener(settings.parameters)
         self.channels = {
             topic: Channel(topic, message_encoding='cdr', context=self._context,
                            schema=Schema(name=msgtype, encoding='ros2msg',
                                          data=schema_text(msgtype).encode()))
-            for topic, msgtype in self.topics.items()}
+            for topic, msgtype in self.channel_types.items()}
         try:
             self._server = foxglove.start_server(
                 name='apcs', host=settings.host, port=settings.port, context=self._context,

@@ -2,7 +2,8 @@
 
 It subscribes to every contract topic serialised (``raw=True``) and hands each message's CDR
 bytes, unchanged, to the WebSocket server, with its header stamp (simulated time) as log time;
-a message without a header (truth/modes) gets the latest /clock. Each /clock is also the
+a message without a header (truth/modes) gets the latest /clock. ``/tf`` and ``/tf_static`` are
+made from the truth as the recorder makes them (``apcs_bags.tfstream``). Each /clock is also the
 server's time, and the viewer's progress (``viewer/progress``, rosgraph_msgs/Clock): the
 dynamics, which apcs-launch --live makes wait for it (``wait_for_nodes``,
 ``progress_topics``), never runs more than its ``progress_window`` ahead of what was forwarded.
@@ -30,6 +31,7 @@ from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import NodeConfigurationError, run_node
 
+from apcs_bags.tfstream import TfStream
 from apcs_bags.topics import HEADERLESS
 
 from ..live import LiveServer, ready_line, viewer_settings
@@ -56,6 +58,7 @@ class ViewerNode(BusNode):
         except ApcsError as exc:
             raise NodeConfigurationError(self, exc) from None
         self._clock = 0
+        self._tf = TfStream(self.get_namespace(), settings.geometry, settings.expected)
         self._ready = False
         self._ready_line = ready_line(settings.wait)
         for name, msgtype in self._server.topics.items():
@@ -83,6 +86,8 @@ class ViewerNode(BusNode):
     def _on(self, topic: str, data: bytes, headerless: bool) -> None:
         stamp = self._clock if headerless else wire.leading_stamp(data)
         self._server.forward(topic, data, stamp)
+        for tf_topic, tf_stamp, tf_data in self._tf.take(topic, stamp, data):
+            self._server.forward(tf_topic, tf_data, tf_stamp)
         if topic == '/clock':
             self._clock = stamp
             self._server.time(stamp)
@@ -91,6 +96,8 @@ class ViewerNode(BusNode):
     def destroy_node(self):
         try:
             if self._server is not None:
+                for tf_topic, tf_stamp, tf_data in self._tf.finish():
+                    self._server.forward(tf_topic, tf_data, tf_stamp)
                 self._server.stop()
                 print(f'live view: stopped after {self._server.forwarded} messages',
                       flush=True)
