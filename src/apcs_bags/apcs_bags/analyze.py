@@ -384,8 +384,9 @@ def analyse(data: dict, excitation: str | None = None, response: str | None = No
     figures['verdict'] = _verdicts(budgets, figures['ecss'], plant is not None)
     if plant is not None:
         shares = reflector_shares(data, plant)
+        bound = SHARES_DEG['main_reflector']
         figures['reflectors'] = {name: {'peak_deviation_deg': value,
-                                        'within_0_001_deg': bool(value < SHARES_DEG['main_reflector'])}
+                                        'within_0_001_deg': bool(value < bound)}
                                  for name, value in shares.items()}
         from apcs_dynamics.analysis import natural_frequencies
         omega = natural_frequencies(plant.assembly)
@@ -495,7 +496,8 @@ def markdown(figures: dict, bag: str) -> str:
               f'{fmt.seconds(w["drift_separation_s"], tick)}'
               ' apart (start to start). Each index is the largest magnitude over the '
               'observation intervals; "at" is the worst instant (APE) or window start.', '',
-              '| contributor | axis | APE | MPE | RPE | PDE |', '| --- | --- | --- | --- | --- | --- |']
+              '| contributor | axis | APE | MPE | RPE | PDE |',
+              '| --- | --- | --- | --- | --- | --- |']
     for name, table in figures['ecss'].items():
         for axis in AXES:
             cells = []
