@@ -301,3 +301,10 @@ def test_the_topics_outside_the_contract_are_topics_the_code_uses():
         assert topic not in CONTRACT_TOPICS
         assert sum(f"'{topic}'" in text for text in sources) >= 2, \
             f'{topic}: expected a publisher and a subscriber in src/'
+
+
+def test_the_topics_the_recorder_writes_itself_are_those_of_apcs_bags_topics():
+    from apcs_bags.topics import TF_TOPICS
+    rows = table_rows(INTERFACES, '### Written into every bag by the recorder')
+    table = {names_in(row[0])[0]: names_in(row[1])[0] for row in rows}
+    assert table == TF_TOPICS

@@ -163,3 +163,58 @@ def test_the_plant_geometry_puts_the_apm_at_the_boom_tip():
 def test_a_rotation_matrix_becomes_the_quaternion_of_the_same_rotation(dcm):
     q = frames._dcm_quaternion(dcm)
     np.testing.assert_allclose(Rotation.from_quat(q).as_matrix(), dcm, atol=1e-12)
+
+
+# -- apcs_bags.tfstream: what a recorder writes beside the truth --------------------------------
+def _truth(t_ns: int):
+    q = _random_quaternion()
+    return {'/apcs/truth/attitude': wire.quaternion_stamped(t_ns, 'reference', q),
+            '/apcs/truth/apm': wire.joint_state(t_ns, ['apm_az', 'apm_el'], [1e-3 * t_ns / 1e7,
+                                                                              2e-4]),
+            '/apcs/truth/beam': wire.vector3_stamped(t_ns, 'beam', (1e-4, -2e-4, 0.0))}
+
+
+def test_one_tf_per_tick_whatever_order_the_truth_comes_in_and_the_static_once():
+    from apcs_bags.tfstream import TfStream
+    stream = TfStream('/apcs')
+    out, expected = [], []
+    for k in range(20):
+        t = k * 10_000_000
+        parts = _truth(t)
+        order = list(parts)
+        RNG.shuffle(order)
+        for topic in order:
+            out += stream.take(topic, t, parts[topic])
+        out += stream.take('/clock', t, wire.clock(t))
+        expected.append(frames.tick_tf_of_cdr(t, *parts.values()))
+    assert stream.finish() == []
+    assert out[0] == (frames.TF_STATIC_TOPIC, 0, frames.static_tf())
+    assert out[1:] == [(frames.TF_TOPIC, k * 10_000_000, data) for k, data in enumerate(expected)]
+
+
+def test_a_part_missing_waits_max_pending_ticks_and_the_periods_say_which_part_is_due():
+    from apcs_bags.tfstream import MAX_PENDING, TfStream
+    stream = TfStream('/apcs')             # no periods known: every part at every tick
+    out = []
+    for k in range(MAX_PENDING + 5):
+        t = k * 10_000_000
+        out += stream.take('/apcs/truth/attitude', t, _truth(t)['/apcs/truth/attitude'])
+    tf = [m for m in out if m[0] == frames.TF_TOPIC]
+    assert [m[1] for m in tf] == [k * 10_000_000 for k in range(5)]     # the oldest, partial
+    assert len(stream.finish()) == MAX_PENDING
+    # the beam every 2nd tick (its period 20 ms): a tick without it is complete at once
+    stream = TfStream('/apcs', expected={'/apcs/truth/attitude': 10_000_000,
+                                         '/apcs/truth/beam': 20_000_000})
+    first = stream.take('/apcs/truth/attitude', 10_000_000,
+                        _truth(10_000_000)['/apcs/truth/attitude'])
+    assert [m[0] for m in first] == [frames.TF_STATIC_TOPIC, frames.TF_TOPIC]
+    assert [m[0] for m in stream.take('/apcs/truth/attitude', 20_000_000,
+                                      _truth(20_000_000)['/apcs/truth/attitude'])] == []
+    assert stream.finish()[0][1] == 20_000_000
+
+
+def test_truth_that_does_not_decode_gives_no_tf_and_is_counted():
+    from apcs_bags.tfstream import TfStream
+    stream = TfStream('/apcs', expected={'/apcs/truth/attitude': 10_000_000})
+    out = stream.take('/apcs/truth/attitude', 0, b'\x00\x01\x00\x00garbage')
+    assert [m[0] for m in out] == [frames.TF_STATIC_TOPIC] and stream.undecodable == 1

@@ -65,14 +65,20 @@ def test_the_three_transports_record_the_same_streams_byte_for_byte(runs):
     stamps = {}
     for topic, _, stamp, _ in iter_raw(by_transport['inprocess'].bag):
         stamps.setdefault(topic, []).append(stamp)
+    assert stamps['/tf_static'] == [0]              # once, at the start (docs/BAGS.md)
     for topic, messages in reference.items():
+        if topic == '/tf_static':
+            continue
         # exactly one message per tick, 0 .. end, in the engine's bag
         period, = periods(stamps[topic])
         assert stamps[topic] == list(range(0, end + 1, period)), topic
     for transport in ('processes', 'composed'):
         other = streams(by_transport[transport].bag)
         assert sorted(other) == sorted(reference), transport
+        assert other['/tf_static'] == reference['/tf_static'], (name, transport)
         for topic, messages in reference.items():
+            if topic == '/tf_static':
+                continue
             period = stamps[topic][1] - stamps[topic][0]
             ticks = end // period               # every tick before the last one
             assert len(other[topic]) >= ticks, (transport, topic, len(other[topic]))

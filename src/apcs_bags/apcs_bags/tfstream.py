@@ -4,8 +4,10 @@ A recorder (``apcs_bags.ros.recorder_node``, the in-process engine's) hands ``Tf
 every message it writes; ``take`` returns the tf messages to write with it (topic, bag stamp
 [ns], TFMessage CDR, from ``apcs_bags.frames``):
 
-- ``/tf_static`` once, with the first message taken (its stamp): body -> apm, the APM's
-  mounting (rosbag2 records a TRANSIENT_LOCAL topic's one message the same way);
+- ``/tf_static`` once, with the first /clock or truth message taken (its stamp, simulated
+  time, 0 for a recording from the start; /diagnostics may come earlier, stamped by a wall
+  clock): body -> apm, the APM's mounting (rosbag2 records a TRANSIENT_LOCAL topic's one
+  message the same way);
 - ``/tf`` once per tick, when the truth/attitude, truth/apm and truth/beam of that stamp
   that are *needed* have all come, in whatever order DDS delivered them: those of the
   expected streams of the run (apcs-launch --record names them, with their periods) whose
@@ -24,9 +26,9 @@ from collections.abc import Mapping
 from apcs_common.wire import WireError
 
 from . import frames
-from .topics import absolute
+from .topics import TF_TOPICS, absolute
 
-TF_TOPICS = {frames.TF_TOPIC: frames.TF_TYPE, frames.TF_STATIC_TOPIC: frames.TF_TYPE}
+__all__ = ['TF_TOPICS', 'TRUTH_PARTS', 'TfStream']
 TRUTH_PARTS = {'truth/attitude': 'attitude', 'truth/apm': 'apm', 'truth/beam': 'beam'}
 MAX_PENDING = 100            # ticks waiting for a part before the oldest is written without it
 
@@ -48,10 +50,10 @@ class TfStream:
     def take(self, topic: str, stamp: int, data: bytes) -> list[tuple[str, int, bytes]]:
         """The tf messages to write with the message ``data`` of ``topic`` at ``stamp``."""
         out = []
-        if not self._static:
+        part = self._parts.get(topic)
+        if not self._static and (part is not None or topic == '/clock'):
             self._static = True
             out.append((frames.TF_STATIC_TOPIC, stamp, frames.static_tf(self.geometry, stamp)))
-        part = self._parts.get(topic)
         if part is None:
             return out
         entry = self._pending.setdefault(stamp, {})

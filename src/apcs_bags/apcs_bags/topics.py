@@ -2,6 +2,8 @@
 
 from apcs_common.core import HEADERLESS_TYPES
 
+from .frames import TF_STATIC_TOPIC, TF_TOPIC, TF_TYPE
+
 CONTRACT_TOPICS = {   # relative to the namespace unless absolute
     '/clock': 'rosgraph_msgs/msg/Clock',
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
@@ -20,6 +22,9 @@ CONTRACT_TOPICS = {   # relative to the namespace unless absolute
     'disturbance/torque': 'geometry_msgs/msg/Vector3Stamped',
 }
 HEADERLESS = HEADERLESS_TYPES      # types whose CDR does not lead with a stamp
+# written into every bag by the recorder itself from the truth (apcs_bags.tfstream), published
+# by no node: tf2_msgs has no PyPI wheel (docs/BAGS.md, "Frames")
+TF_TOPICS = {TF_TOPIC: TF_TYPE, TF_STATIC_TOPIC: TF_TYPE}
 
 
 def absolute(topic: str, namespace: str) -> str:
