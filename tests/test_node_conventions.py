@@ -47,7 +47,7 @@ from apcs_common.ros.qos import DIAGNOSTICS_QOS  # noqa: E402
 from launching import BIN, REPO, domain_id, launch, write_system  # noqa: E402
 
 NODE_EXECUTABLES = {'apcs-dynamics', 'apcs-sensors', 'apcs-acs', 'apcs-adcs', 'apcs-mirror-pd',
-                    'apcs-scenario', 'apcs-record', 'apcs-replay'}
+                    'apcs-scenario', 'apcs-record', 'apcs-replay', 'apcs-view'}
 RCLPY_OWN = {'use_sim_time', 'start_type_description_service'}   # every rclpy node's
 PLANTS = REPO / 'ros2_ws/config/plants'
 SCENARIO = REPO / 'ros2_ws/config/scenarios/apparatus2_step.yaml'

@@ -13,6 +13,7 @@
   <exec_depend>apcs_common</exec_depend>
   <exec_depend>apcs_dynamics</exec_depend>
   <exec_depend>apcs_sensors</exec_depend>
+  <exec_depend>apcs_viewer</exec_depend>
 
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>launch</exec_depend>

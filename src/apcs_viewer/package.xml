@@ -9,6 +9,7 @@
 
   <exec_depend>apcs_bags</exec_depend>
   <exec_depend>apcs_common</exec_depend>
+  <exec_depend>apcs_dynamics</exec_depend>
 
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
