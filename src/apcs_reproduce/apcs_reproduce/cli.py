@@ -22,6 +22,7 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+from apcs_common import fmt
 from apcs_common.cliargs import entry_point, output_folder
 
 from .claim import Claim
@@ -88,7 +89,7 @@ def markdown(report: dict[str, Any]) -> str:
             plots += [p for p in c['plots'] if p not in plots]
         lines.append('')
         lines += [f'![{p}]({p})' for p in plots]
-        lines += ['', f'({entry["seconds"]} s)', '']
+        lines += ['', f'({fmt.seconds(entry["seconds"], 0.1)} of computation)', '']
     summary = f'{agreed} of {total} claims agree with the paper'
     if failed:
         summary += f'; {failed} figure(s) could not be computed'
