@@ -322,3 +322,33 @@ def test_apcs_launch_pairs_truth_modes_by_the_dynamics_periods_from_every_source
     assert every({'dynamics': {'truth.modes_period': '0.05'}}) == 5   # --set wins
     with pytest.raises(ConfigurationError, match='whole multiple'):
         every({'dynamics': {'truth.modes_period': '0.015'}})
+
+
+def test_apcs_replay_of_a_recorded_bag_leaves_out_the_tf_topics_it_cannot_publish(tmp_path):
+    # tf2_msgs has no PyPI wheel: rclpy cannot publish the recorder's /tf and /tf_static
+    import os
+
+    from apcs_bags import frames
+    from apcs_common import wire
+    from launching import domain_id
+    writer = BagWriter(tmp_path / 'bag')
+    writer.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
+    for topic in (frames.TF_TOPIC, frames.TF_STATIC_TOPIC):
+        writer.add_topic(topic, frames.TF_TYPE)
+    writer.write(frames.TF_STATIC_TOPIC, 0, frames.static_tf())
+    for k in range(5):
+        writer.write('/clock', k * 10_000_000, wire.clock(k * 10_000_000))
+        writer.write(frames.TF_TOPIC, k * 10_000_000,
+                     frames.tick_tf(k * 10_000_000, attitude=(0.0, 0.0, 0.0, 1.0)))
+    writer.close()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id()))
+    run = subprocess.run([str(BIN / 'apcs-replay'), str(tmp_path / 'bag'), '--rate', '0',
+                          '--no-clock', '--remap', '/clock:=/tf_replay/clock'],
+                         capture_output=True, text=True, timeout=120, env=env)
+    assert run.returncode == 0, run.stderr
+    assert 'not replaying /tf, /tf_static' in run.stderr and 'Traceback' not in run.stderr
+    assert run.stdout.strip().endswith(f'published 5 messages from {tmp_path / "bag"}')
+    named = subprocess.run([str(BIN / 'apcs-replay'), str(tmp_path / 'bag'), '--topics', '/tf'],
+                           capture_output=True, text=True, timeout=120, env=env)
+    assert named.returncode == 2 and "topic '/tf'" in named.stderr and 'cannot be imported' \
+        in named.stderr

@@ -10,6 +10,10 @@ is used, so a node written to docs/LOCKSTEP.md consumes a replay exactly as a li
 node (``replay``) takes ROS arguments as any node (``--ros-args -r __ns:=/x``) and declares no
 parameters. Ctrl-C or SIGTERM stops it as they stop a node (``runner.StopSignals``): the
 replay ends between two messages, says how many it published, and exits 0.
+
+``/tf`` and ``/tf_static``, which the recorder writes (tf2_msgs/msg/TFMessage, docs/BAGS.md),
+cannot be published where tf2_msgs cannot be imported (no PyPI wheel): replaying every topic
+then leaves them out, saying so; naming them in ``--topics`` is refused as any such type.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from apcs_common.ros.runner import StopSignals
 from apcs_common.rosnames import topic_problem
 
 from ..bag import BagError, checked, iter_raw
+from ..topics import TF_TOPICS
 
 
 STOP_POLL_S = 0.1          # [s] wall: how often a wait looks for Ctrl-C / SIGTERM
@@ -57,21 +62,31 @@ def replay(bag: str, rate: float, topics: list[str] | None, remap: dict[str, str
         raise BagError(f'{bag}: no topic(s) {missing}; the bag has '
                        f'{sorted(checked_bag.topics)}')
     classes = {}
+    left_out = []              # the recorder's tf topics, when every topic is replayed
     for name, topic in checked_bag.topics.items():
         if topics is None or name in topics:
             try:
                 classes[topic.msgtype] = message_class(topic.msgtype)
             except BagError as exc:
+                if topics is None and TF_TOPICS.get(name) == topic.msgtype:
+                    left_out.append(name)
+                    continue
                 raise BagError(f'{bag}: topic {name!r}: {exc}') from None
+    selected = topics
+    if left_out:
+        print(f'apcs-replay: not replaying {", ".join(left_out)}: {TF_TOPICS[left_out[0]]} '
+              'cannot be imported here (tf2_msgs has no PyPI wheel)', file=sys.stderr)
+        selected = [name for name in checked_bag.topics if name not in left_out]
     ensure_dds_environment()
     with StopSignals() as stop:
         return _publish(checked_bag, bag, classes, rate, topics, remap, clock, start_delay,
-                        ros_args, stop)
+                        ros_args, stop, selected)
 
 
 def _publish(checked_bag, bag: str, classes: dict, rate: float, topics: list[str] | None,
              remap: dict[str, str], clock: bool, start_delay: float,
-             ros_args: list[str] | None, stop: StopSignals) -> int:
+             ros_args: list[str] | None, stop: StopSignals,
+             selected: list[str] | None) -> int:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -101,7 +116,7 @@ def _publish(checked_bag, bag: str, classes: dict, rate: float, topics: list[str
         clock_pub = node.create_publisher(Clock, '/clock', LOCKSTEP_QOS) if clock else None
         wall0 = None
         last_clock = -1
-        for topic, msgtype, stamp, data in iter_raw(checked_bag, topics):
+        for topic, msgtype, stamp, data in iter_raw(checked_bag, selected):
             if stop.received is not None:
                 break
             if topic == '/clock' and clock_pub is not None:
