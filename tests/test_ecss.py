@@ -177,3 +177,15 @@ def test_a_written_number_reads_back_within_its_significant_digits():
             relative = 0.5 * 10.0 ** (1 - kept)        # half a unit in the last digit kept
             assert abs(float(text) - value) <= relative * abs(value), (value, text)
             assert scientific == (abs(value) < 1e-3 or abs(value) >= 1e4)
+
+
+def test_a_budget_whose_windows_do_not_fit_the_run_is_not_evaluated_rather_than_met():
+    from apcs_bags.budget import BudgetFile
+    budgets = BudgetFile(Windows(mean_s=10.0, relative_s=1.0, drift_separation_s=20.0),
+                         (Budget('drift', 'total', 'pde', 1.0),
+                          Budget('rel', 'total', 'rpe', 1.0)))
+    figures = analyse(step_run(duration=20.0), budgets=budgets)   # 18 s settled < 10 s + 20 s
+    drift, rel = figures['verdict']
+    assert drift['met'] is None and drift['measured_deg'] is None
+    assert 'windows' in drift['not_evaluated']
+    assert rel['met'] is True and rel['measured_deg'] > 0

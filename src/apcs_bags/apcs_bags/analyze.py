@@ -316,7 +316,9 @@ def _verdicts(budgets: BudgetFile, ecss: dict, plant_given: bool) -> list[dict]:
             reason = ('needs --plant' if not plant_given and b.contributor != 'sensor_noise'
                       else 'not in the bag')
         elif value is None:
-            reason = 'no observation interval as long as the window'
+            reason = ('no observation interval: every sample is in a step\'s transient'
+                      if b.index == 'ape' else
+                      'no observation interval as long as the index\'s windows')
         rows.append({'budget': b.name, 'contributor': b.contributor, 'index': b.index,
                      'axis': b.axis, 'bound_deg': b.bound_deg, 'measured_deg': value,
                      'at_s': None if entry is None else entry['at_s'], 'met': b.met(value),
@@ -539,6 +541,8 @@ def markdown(figures: dict, bag: str) -> str:
     lines.append('')
     if failed:
         lines.append('**Budget NOT met: ' + '; '.join(failed) + '.**')
+    elif all(v['met'] is None for v in figures['verdict']):
+        lines.append('No budget could be evaluated (see above).')
     elif any(v['met'] is None for v in figures['verdict']):
         lines.append('Every budget evaluated is met; some could not be evaluated (see above).')
     else:
