@@ -212,7 +212,7 @@ def test_a_writer_process_that_cannot_write_is_an_error_naming_the_bag(tmp_path)
         writer.close()
 
 
-def make_recorder(tmp_path, every=1):
+def make_recorder(tmp_path, every=1, **extra):
     import rclpy
     from rclpy.parameter import Parameter
 
@@ -223,7 +223,8 @@ def make_recorder(tmp_path, every=1):
     try:
         node = RecorderNode(context=context, namespace='/apcs', parameter_overrides=[
             Parameter('output', value=str(tmp_path / 'bag')),
-            Parameter('headerless_every', value=every), Parameter('writer', value='inline')])
+            Parameter('headerless_every', value=every), Parameter('writer', value='inline'),
+            *(Parameter(name, value=value) for name, value in extra.items())])
     except BaseException:
         rclpy.try_shutdown(context=context)
         raise
@@ -267,6 +268,9 @@ def test_an_invalid_recorder_parameter_leaves_no_bag_behind(tmp_path):
     from apcs_common.errors import ConfigurationError
     with pytest.raises(ConfigurationError, match='headerless_every 0'):
         make_recorder(tmp_path, every=0)
+    assert not (tmp_path / 'bag').exists()
+    with pytest.raises(ConfigurationError, match='parameter plant_file: .*nosuch.yaml'):
+        make_recorder(tmp_path, plant_file=str(tmp_path / 'nosuch.yaml'))
     assert not (tmp_path / 'bag').exists()
 
 

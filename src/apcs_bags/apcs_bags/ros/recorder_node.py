@@ -114,7 +114,10 @@ def recorder_settings(params, name: str = 'recorder', namespace: str = '/') -> R
     if not isinstance(plant_file, str):
         raise ConfigurationError(f'parameter plant_file {plant_file!r}; expected a plant file '
                                  "path, or '' for none")
-    geometry = load_geometry(plant_file) if plant_file else DEFAULT_GEOMETRY
+    try:
+        geometry = load_geometry(plant_file) if plant_file else DEFAULT_GEOMETRY
+    except ApcsError as exc:
+        raise ConfigurationError(f'parameter plant_file: {exc}') from None
     return RecorderSettings(output, storage, writer, every,
                             expected_streams(list(topics or []), list(periods or []), namespace),
                             geometry)
