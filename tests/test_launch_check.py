@@ -249,3 +249,74 @@ def test_a_user_node_takes_the_parameter_names_rcl_reads_and_its_own_ros_argumen
                                                                        'period:=0.1']
     with pytest.raises(ConfigurationError, match=r"node 'acs': args: -p period:=0\.1"):
         check(load_system(_system(tmp_path, acs_args)))
+
+
+# --- the live view (--live, docs/LIVE.md) -----------------------------------------------------
+
+def _free_port() -> int:
+    import socket
+    with socket.socket() as sock:
+        sock.bind(('127.0.0.1', 0))
+        return sock.getsockname()[1]
+
+
+def _viewer_parameters(spec) -> dict:
+    """The viewer's parameters, run_parameters read back from its quoted -p text."""
+    params = dict(spec.parameters)
+    text = params['run_parameters']
+    assert text.startswith("'") and text.endswith("'")
+    params['run_parameters'] = json.loads(text[1:-1].replace("''", "'"))
+    return params
+
+
+def test_live_adds_the_viewer_first_and_the_dynamics_waits_for_it_and_the_recorder(tmp_path):
+    port = _free_port()
+    plan = check(load_system(system_file('ets6')), duration=3, live=str(port),
+                 record=tmp_path / 'bag')
+    names = [spec.name for spec in plan.system.nodes]
+    assert names[0] == 'viewer' and 'recorder' in names
+    dynamics = plan.system.node('dynamics').parameters
+    assert dynamics['wait_for_nodes'] == ['recorder', 'viewer']
+    assert dynamics['progress_topics'] == ['recorder/progress', 'viewer/progress']
+    viewer = _viewer_parameters(plan.system.node('viewer'))
+    assert (viewer['host'], viewer['port'], viewer['wait']) == ('127.0.0.1', port, 'first')
+    shown = viewer['run_parameters']
+    assert shown['/apcs/dynamics.end_time'] == 3.0
+    assert shown['/apcs/dynamics.wait_for_nodes'] == ['recorder', 'viewer']
+    assert shown['/apcs/recorder.output'] == str(tmp_path / 'bag')
+    assert viewer['plant_file'] == shown['/apcs/dynamics.plant_file']
+    assert 'apcs/truth/beam' in ' '.join(viewer['expected_topics'])
+    assert plan.live == f'ws://127.0.0.1:{port}'
+
+
+def test_live_keeps_the_viewer_in_a_part_of_a_system():
+    plan = check(load_system(system_file('ets6')), live=str(_free_port()), only='acs,adcs')
+    assert [spec.name for spec in plan.system.nodes] == ['viewer', 'acs', 'adcs']
+
+
+@pytest.mark.parametrize('args, text', [
+    (['--live', '0'], "--live 0: expected a TCP port 1-65535"),
+    (['--live', '65536'], "--live 65536: expected a TCP port 1-65535"),
+    (['--live', 'eighty'], "--live eighty: expected a TCP port 1-65535"),
+    (['--live', '--live-host', 'localhost'], "--live-host 'localhost': expected an IP address"),
+    (['--live', '--live-host', '127.0.0.300'], "--live-host '127.0.0.300': expected an IP"),
+    (['--live-host', '127.0.0.1'], '--live-host and --live-wait go with --live [PORT]'),
+    (['--live', '--compose'], '--live and --engine composed: the live view forwards'),
+    (['--live', '--engine', 'inprocess'], '--live and --engine inprocess: the live view'),
+])
+def test_live_refuses_a_bad_port_host_or_engine_in_one_line(args, text, capsys):
+    assert launch.main(['ets6', '--check', *args]) == 2
+    out, err = capsys.readouterr()
+    assert not out and len(err.splitlines()) == 1 and err.startswith(f'apcs-launch: error: {text}')
+
+
+def test_live_refuses_a_port_something_listens_on(capsys):
+    import socket
+    with socket.socket() as busy:
+        busy.bind(('127.0.0.1', 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        assert launch.main(['ets6', '--check', '--live', str(port)]) == 2
+    out, err = capsys.readouterr()
+    assert err == (f'apcs-launch: error: --live {port} on 127.0.0.1: cannot listen there '
+                   '(Address already in use); expected a free port\n')

@@ -32,7 +32,7 @@ from apcs_common.params import choice, integer, numbers, string, strings
 DEFAULT_HOST = '127.0.0.1'
 DEFAULT_PORT = 8765
 # the per-client queue of the server (foxglove-sdk's message_backlog_size; its default 1024
-# would hold 0.7 s of an ets6 run, 14 streams at 100 Hz): a client that falls this many
+# would hold 0.8 s of an ets6 run, some 1,330 messages per simulated second): a client that falls this many
 # messages behind loses the oldest (docs/LIVE.md)
 DEFAULT_BACKLOG = 200_000
 WAITS = ('first', 'all', 'none')
