@@ -47,12 +47,11 @@ from apcs_common.cliargs import entry_point, existing_file, finite_float, output
 from apcs_common.errors import ApcsError
 
 from .bag import BagError, read_messages
-from .budget import CONTRIBUTORS, PAPER, BudgetFile, load_budget
+from .budget import CONTRIBUTORS, PAPER, PAPER_DEG, BudgetFile, load_budget
 from .ecss import AXES, INDICES, Windows, indices, settled_intervals
 from .frequency import estimate, extrema
 from .pointing import BUDGET_DEG, Series, _held, _pulses, _steps
 
-SHARES_DEG = {'total': 0.015, 'main_reflector': 0.001, 'adcs': 0.002}
 _FIELD = re.compile(r'^([A-Za-z_][A-Za-z0-9_]*)(\[(\d+)\])?$')
 PRE_NOTE = ('not computed: PRE compares the means of observation periods of different runs, '
             'and one bag is one period; compare the MPE of repeated runs (docs/POINTING.md)')
@@ -340,7 +339,7 @@ def analyse(data: dict, excitation: str | None = None, response: str | None = No
     tick = float(np.median(np.diff(beam.time))) if beam.time.size > 1 else None
     figures = {
         'duration_s': float(beam.time[-1] - beam.time[0]), 'samples': int(beam.time.size),
-        'tick_s': tick, 'budget_deg': SHARES_DEG,
+        'tick_s': tick, 'budget_deg': PAPER_DEG,
         'pointing': {'peak_deg': float(magnitude.max()),
                      'rms_deg': float(np.sqrt(np.mean(magnitude ** 2))),
                      'within_total_budget': bool(magnitude.max() <= BUDGET_DEG)},
@@ -386,7 +385,7 @@ def analyse(data: dict, excitation: str | None = None, response: str | None = No
     figures['verdict'] = _verdicts(budgets, figures['ecss'], plant is not None)
     if plant is not None:
         shares = reflector_shares(data, plant)
-        bound = SHARES_DEG['main_reflector']
+        bound = PAPER_DEG['main_reflector']
         figures['reflectors'] = {name: {'peak_deviation_deg': value,
                                         'within_0_001_deg': bool(value < bound)}
                                  for name, value in shares.items()}

@@ -73,11 +73,15 @@ class BudgetFile:
     path: str = '(the paper\'s budgets, no --budget)'
 
 
+# [deg] the paper's pointing budget, the one home of these three figures
+PAPER_DEG = {'total': 0.015, 'main_reflector': 0.001, 'adcs_control': 0.002}
+
 PAPER = BudgetFile(Windows(), (
-    Budget('total', 'total', 'ape', 0.015, source='paper: total antenna pointing accuracy'),
-    Budget('main_reflector', 'reflectors', 'ape', 0.001,
+    Budget('total', 'total', 'ape', PAPER_DEG['total'],
+           source='paper: total antenna pointing accuracy'),
+    Budget('main_reflector', 'reflectors', 'ape', PAPER_DEG['main_reflector'],
            source='paper: the main reflectors\' share'),
-    Budget('adcs_control', 'total', 'ape', 0.002,
+    Budget('adcs_control', 'total', 'ape', PAPER_DEG['adcs_control'],
            source='paper: ADCS pointing control accuracy'),
 ))
 

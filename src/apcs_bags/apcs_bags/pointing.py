@@ -24,8 +24,10 @@ from apcs_common.cliargs import entry_point, output_folder, ros_namespace
 from apcs_common.errors import ApcsError
 
 from .bag import BagError, read_messages
+from .budget import PAPER_DEG
 
-BUDGET_DEG = 0.015          # paper: total antenna pointing accuracy
+BUDGET_DEG = PAPER_DEG['total']     # paper: total antenna pointing accuracy
+ADCS_DEG = PAPER_DEG['adcs_control']  # paper: ADCS pointing control accuracy
 SETTLE_FRACTION = 0.05
 SETTLE_FLOOR_DEG = 1e-4
 
@@ -177,7 +179,9 @@ def plot(series: dict[str, Series], path: Path) -> None:
     top.set_ylabel('angle [deg]')
     error = np.linalg.norm(np.degrees(beam.values - command), axis=1)
     bottom.semilogy(beam.time, np.maximum(error, 1e-9), label='|error|')
-    bottom.axhline(BUDGET_DEG, color='r', ls=':', label='0.015 deg budget')
+    bottom.axhline(BUDGET_DEG, color='r', ls=':', label=f'{fmt.deg(BUDGET_DEG)} total budget')
+    bottom.axhline(ADCS_DEG, color='m', ls='--',
+                   label=f'{fmt.deg(ADCS_DEG)} ADCS accuracy budget')
     bottom.set_ylabel('pointing error [deg]')
     bottom.set_xlabel('time [s]')
     for ax in (top, bottom):

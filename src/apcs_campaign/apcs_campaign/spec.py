@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from apcs_bags.budget import PAPER_DEG
 from apcs_common.errors import ConfigurationError
 from apcs_common.yamlfile import read_mapping
 
@@ -36,8 +37,9 @@ KINDS = ('percent', 'uniform', 'normal', 'truncnormal', 'list')
 ENGINES = ('inprocess', 'composed')
 BOOM = ('zeta', 'slope', 'displacement')      # plant.boom.<name>: the paper's Table 3 trio
 DEFAULT_METRICS = ('peak_after_disturbance_deg', 'rms_deg', 'reflector_share_deg')
-DEFAULT_BUDGETS = {'peak_after_disturbance_deg': 0.015, 'peak_deg': 0.015,
-                   'reflector_share_deg': 0.001}
+DEFAULT_BUDGETS = {'peak_after_disturbance_deg': PAPER_DEG['total'],
+                   'peak_deg': PAPER_DEG['total'],
+                   'reflector_share_deg': PAPER_DEG['main_reflector']}
 
 
 class CampaignError(ConfigurationError):
