@@ -8,7 +8,9 @@ MCAP writer, the seal of its CRCs included: what the recorder's writer child doe
 chunk compression, ``--repeat`` times each, and the table printed side by side: the .mcap
 size, the bytes of the chunks' records as written, and the wall time per message (best of the
 repeats; the whole write, add_topic to close, divided by the message count). Every written
-bag is read back and compared with the source, message for message.
+bag is read back and compared with the source, message for message. Last, the cost of making
+/tf (``apcs_bags.tfstream``, on the recorder's thread): the bag's messages other than /tf and
+/tf_static handed to a TfStream with the ETS-VI geometry, per /tf written (best of the repeats).
 """
 
 from __future__ import annotations
@@ -71,6 +73,18 @@ def main() -> int:
                   f'{chunk_bytes(path / f"{path.name}.mcap") / 1e6:.2f} | '
                   f'{best / len(messages) * 1e6:.2f} |')
     print(f'zstd: the .mcap is {rows[""] / rows["zstd"]:.2f} x smaller')
+    from apcs_bags.frames import load_geometry
+    from apcs_bags.tfstream import TF_TOPICS, TfStream
+    geometry = load_geometry('package://apcs_dynamics/config/plants/ets6.yaml')
+    truth = [m for m in messages if m[0] not in TF_TOPICS]
+    best, made = float('inf'), 0
+    for _ in range(args.repeat):
+        stream = TfStream('/apcs', geometry)
+        start = time.perf_counter()
+        made = sum(len(stream.take(*m)) for m in truth) + len(stream.finish())
+        best = min(best, time.perf_counter() - start)
+    print(f'/tf made from the truth: {made} messages, {best / made * 1e6:.1f} us each '
+          f'(the {len(truth)} other messages handed over included)')
     return 0
 
 

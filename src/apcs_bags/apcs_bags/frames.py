@@ -109,10 +109,12 @@ def axis_angle_quaternion(axis: Sequence[float], angle_rad: float) -> Quaternion
 
 def rotation_vector_quaternion(theta: Sequence[float]) -> Quaternion:
     """The rotation by |theta| [rad] about theta / |theta|."""
-    angle = math.sqrt(sum(float(v) * float(v) for v in theta))
+    x, y, z = float(theta[0]), float(theta[1]), float(theta[2])
+    angle = math.sqrt(x * x + y * y + z * z)
     if angle < 1e-300:
         return (0.0, 0.0, 0.0, 1.0)
-    return axis_angle_quaternion([float(v) / angle for v in theta], angle)
+    s = math.sin(0.5 * angle) / angle
+    return (s * x, s * y, s * z, math.cos(0.5 * angle))
 
 
 def rotate(q: Sequence[float], v: Sequence[float]) -> Vector:
@@ -122,10 +124,11 @@ def rotate(q: Sequence[float], v: Sequence[float]) -> Vector:
 
 
 def _normalised(q: Sequence[float]) -> Quaternion:
-    norm = math.sqrt(sum(float(v) * float(v) for v in q))
+    x, y, z, w = float(q[0]), float(q[1]), float(q[2]), float(q[3])
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
     if not norm > 0 or not math.isfinite(norm):
         return (0.0, 0.0, 0.0, 1.0)       # no rotation known: identity (never NaN in a tf)
-    return tuple(float(v) / norm for v in q)
+    return (x / norm, y / norm, z / norm, w / norm)
 
 
 def _dcm_quaternion(dcm) -> Quaternion:
@@ -193,15 +196,17 @@ def tick_transforms(attitude: Sequence[float] | None = None,
         q_att = _normalised(attitude)
         out.append(Transform(REFERENCE, BODY, zero, q_att))
     if joints is not None and geometry.axes:
-        q = (0.0, 0.0, 0.0, 1.0)
+        q = None
         for name, axis in geometry.axes.items():
             angle = joints.get(name)
             if angle is not None and math.isfinite(angle):
-                q = quaternion_multiply(q, axis_angle_quaternion(axis, angle))
-        out.append(Transform(APM, SUBREFLECTOR, zero, _normalised(q)))
+                turn = axis_angle_quaternion(axis, angle)
+                q = turn if q is None else quaternion_multiply(q, turn)
+        out.append(Transform(APM, SUBREFLECTOR, zero,
+                             (0.0, 0.0, 0.0, 1.0) if q is None else _normalised(q)))
     if beam is not None and q_att is not None:
         q_beam = rotation_vector_quaternion((float(beam[0]), float(beam[1]), 0.0))
-        out.append(Transform(BODY, BEAM, tuple(map(float, geometry.beam_B)),
+        out.append(Transform(BODY, BEAM, geometry.beam_B,
                              _normalised(quaternion_multiply(quaternion_conjugate(q_att),
                                                              q_beam))))
     return out
@@ -209,30 +214,44 @@ def tick_transforms(attitude: Sequence[float] | None = None,
 
 # -- CDR (XCDR1 little endian; alignment counted from after the 4-byte encapsulation) ---------
 
-_U32 = struct.Struct('<I')
-_TIME = struct.Struct('<iI')
-_D7 = struct.Struct('<7d')
+_layouts: dict[tuple, tuple[struct.Struct, list[bytes]]] = {}   # frame names -> layout
 
 
-def _append_string(out: bytearray, text: str) -> None:
-    raw = text.encode() + b'\x00'
-    out += bytes(-(len(out) - 4) % 4)
-    out += _U32.pack(len(raw)) + raw
+def _layout(names: tuple) -> tuple[struct.Struct, list[bytes]]:
+    """The layout of a TFMessage whose transforms have these (parent, child) names: a Struct
+    of the encapsulation, the count and, per transform, its stamp, its two strings (constant
+    bytes: length, text, NUL, and the padding between them) and seven doubles, with the
+    alignment padding (``x``) CDR puts between them (counted from after the encapsulation);
+    and the strings' bytes of each transform."""
+    layout = _layouts.get(names)
+    if layout is None:
+        fmt, size, constants = '<4sI', 8, []
+        for parent, child in names:
+            pad = -(size - 4) % 4
+            fmt += f'{pad}xiI'
+            size += pad + 8
+            strings = b''
+            for text in (parent, child):
+                raw = text.encode() + b'\x00'
+                gap = -(size - 4) % 4
+                strings += bytes(gap) + struct.pack('<I', len(raw)) + raw
+                size += gap + 4 + len(raw)
+            pad = -(size - 4) % 8
+            fmt += f'{len(strings)}s{pad}x7d'
+            size += pad + 56
+            constants.append(strings)
+        layout = _layouts[names] = (struct.Struct(fmt), constants)
+    return layout
 
 
 def encode_tf(stamp_ns: int, transforms: Sequence[Transform]) -> bytes:
     """The CDR of a tf2_msgs/msg/TFMessage: every transform stamped ``stamp_ns``."""
     sec, nanosec = divmod(int(stamp_ns), wire.NS_PER_S)
-    out = bytearray(wire.ENCAPSULATION)
-    out += _U32.pack(len(transforms))
-    for t in transforms:
-        out += bytes(-(len(out) - 4) % 4)
-        out += _TIME.pack(sec, nanosec)
-        _append_string(out, t.parent)
-        _append_string(out, t.child)
-        out += bytes(-(len(out) - 4) % 8)
-        out += _D7.pack(*t.translation, *t.rotation)
-    return bytes(out)
+    template, constants = _layout(tuple((t.parent, t.child) for t in transforms))
+    values: list = [wire.ENCAPSULATION, len(transforms)]
+    for t, strings in zip(transforms, constants):
+        values += (sec, nanosec, strings, *t.translation, *t.rotation)
+    return template.pack(*values)
 
 
 def static_tf(geometry: Geometry = DEFAULT_GEOMETRY, stamp_ns: int = 0) -> bytes:

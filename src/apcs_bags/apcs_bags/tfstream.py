@@ -21,7 +21,7 @@ the message itself is recorded unchanged by the recorder.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 from apcs_common.wire import WireError
 
@@ -43,23 +43,29 @@ class TfStream:
         periods = {part: expected[topic] for topic, part in self._parts.items()
                    if topic in (expected or {})}
         self._periods = periods or {part: 1 for part in TRUTH_PARTS.values()}
+        self._uniform = len(set(self._periods.values())) == 1   # every part due together
         self._pending: dict[int, dict[str, bytes]] = {}
         self._static = False
         self.undecodable = 0
 
-    def take(self, topic: str, stamp: int, data: bytes) -> list[tuple[str, int, bytes]]:
+    def take(self, topic: str, stamp: int, data: bytes) -> Sequence[tuple[str, int, bytes]]:
         """The tf messages to write with the message ``data`` of ``topic`` at ``stamp``."""
-        out = []
         part = self._parts.get(topic)
-        if not self._static and (part is not None or topic == '/clock'):
+        if part is None and (self._static or topic != '/clock'):
+            return ()                          # the usual case: nothing to add
+        out = []
+        if not self._static:
             self._static = True
             out.append((frames.TF_STATIC_TOPIC, stamp, frames.static_tf(self.geometry, stamp)))
         if part is None:
             return out
-        entry = self._pending.setdefault(stamp, {})
+        entry = self._pending.get(stamp)
+        if entry is None:
+            entry = self._pending[stamp] = {}
         entry[part] = data
-        if all(part in entry for part, period in self._periods.items()
-               if stamp % period == 0):
+        if (len(entry) == len(self._periods) if self._uniform and stamp % self._periods[part] == 0
+                else all(name in entry for name, period in self._periods.items()
+                         if stamp % period == 0)):
             self._emit(stamp, out)
         while len(self._pending) > MAX_PENDING:
             self._emit(min(self._pending), out)
