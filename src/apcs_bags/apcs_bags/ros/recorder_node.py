@@ -143,8 +143,9 @@ def expected_streams(topics: list, periods: list, namespace: str = '/') -> dict[
 
 
 class RecorderNode(BusNode):
-    SUMMARY = ('The recorder: writes every contract topic to a rosbag2 bag (MCAP by default) '
-               'as it is published (serialised, unchanged), stamped with simulated time.')
+    SUMMARY = ('The recorder: writes every contract topic to a rosbag2 bag (MCAP with zstd '
+               'chunks by default) as it is published (serialised, unchanged), stamped with '
+               'simulated time, and /tf, /tf_static made from the truth.')
 
     def __init__(self, **kwargs):
         super().__init__('recorder', **kwargs)
