@@ -181,7 +181,8 @@ def test_the_bag_has_tf_of_every_tick_that_the_mcap_ros2_decoder_reads_as_the_tr
     (mount,) = [t for m in static for t in m.transforms]
     assert len(static) == 1 and (mount.header.frame_id, mount.child_frame_id) == ('body', 'apm')
     p = mount.transform.translation
-    np.testing.assert_allclose((p.x, p.y, p.z), sub.boom_origin_B + sub.tip_position)
+    np.testing.assert_allclose((p.x, p.y, p.z),
+                               sub.boom_origin_B + sub.boom_dcm_BA @ sub.tip_position)
     for stamp, frames in tf.items():
         att = truth[stamp]['attitude'].quaternion
         body = frames['body']
