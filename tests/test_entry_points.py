@@ -31,10 +31,11 @@ def console_scripts() -> list[str]:
 
 
 def nodes() -> set[str]:
-    """The node executables (a core each, and the recorder): they take no argument of their
-    own, so a file name is refused as the unknown option is, by the same check (one run)."""
+    """The node executables (a core each, the recorder and the viewer): they take no argument
+    of their own, so a file name is refused as the unknown option is, by the same check (one
+    run)."""
     return {point.name for point in importlib.metadata.entry_points(group='apcs.cores')} | {
-        'apcs-record'}
+        'apcs-record', 'apcs-view'}
 
 
 def table() -> list[tuple[str, str]]:
