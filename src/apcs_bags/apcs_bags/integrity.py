@@ -427,7 +427,7 @@ class _Mcap:
             raise Damage(f'a message index at byte {at} before any chunk',
                          'writes a new bag from its chunks')
         seen = self.chunks[-1]
-        chunk, index, counts = seen.chunk, seen.index, seen.counts
+        chunk, index = seen.chunk, seen.index
         name = chunk_name(chunk.number, chunk.start_ns, chunk.end_ns)
         try:
             channel_id, length = struct.unpack_from('<HI', data, start)
