@@ -425,6 +425,31 @@ def test_7_realtime_paces_against_the_wall_clock_at_the_factor():
     assert g.deadline() == pytest.approx(100.0 + 52e-3 / 2.0)
 
 
+def test_7_realtime_leaves_t0_only_once_the_observers_subscribe_and_paces_from_then():
+    ready = {'now': False}
+    g, plant = gate(inputs=(('adcs', 10 * MS),), mode='realtime', observers=('viewer',),
+                    observers_ready=lambda names: ready['now'])
+    g.start(100.0)
+    g.poll(101.0)
+    assert plant.t_ns == 0 and g.deadline() is None and g.exit_code is None
+    ready['now'] = True
+    g.poll(102.0)                                        # they listen: the pace starts here
+    assert plant.t_ns == 0
+    g.poll(102.05)
+    assert plant.t_ns == 50 * MS
+
+
+def test_7_realtime_observers_that_never_subscribe_stop_the_run_after_the_startup_timeout():
+    g, plant = gate(inputs=(('adcs', 10 * MS),), mode='realtime', observers=('viewer',),
+                    startup_timeout=3.0, observers_ready=lambda names: False)
+    g.start(0.0)
+    g.poll(2.9)
+    assert g.exit_code is None and plant.t_ns == 0
+    out = g.poll(3.1)
+    assert g.exit_code == EXIT_STOPPED and plant.t_ns == 0
+    assert "nodes ['viewer'] did not subscribe" in statuses(out, 'ERROR')[0].message
+
+
 def test_7_realtime_applies_the_newest_valid_message_whatever_its_stamp():
     g, plant = gate(inputs=(('adcs', 10 * MS),), mode='realtime')
     g.start(0.0)

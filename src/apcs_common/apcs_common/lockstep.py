@@ -365,6 +365,8 @@ class DynamicsGate:
         config = self.config
         t = self.plant.t_ns
         if config.mode == 'realtime':
+            if t == 0 and self._observers:       # waiting for them: no time is due yet
+                return None
             return self._wall0 + (t + self.plant.step_ns) * 1e-9 / config.realtime_factor
         timeout = config.startup_timeout if t == 0 else config.input_timeout
         times = [since + timeout for since in self.schedule.waiting_since(t)]
@@ -516,9 +518,22 @@ class DynamicsGate:
         self._advance(now, out)
 
     def _pace(self, now: float, out: list) -> None:
+        plant = self.plant
+        if plant.t_ns == 0 and self._observers:
+            # as in lock-step, t = 0 is left only once the nodes of wait_for_nodes subscribe
+            # (a recorder or live viewer that matched late would miss the first messages);
+            # simulated time is paced from then
+            if self._observers_ready():
+                self._wall0 = now
+            else:
+                timeout = self.config.startup_timeout
+                if now - self._wall0 > timeout:
+                    self._stop(out, 'observers', f'nodes {self._missing_observers()} did not '
+                               f'subscribe to the truth topics within {timeout:g} s (wall); '
+                               'stopping')
+                return
         if self._wall_start is None:
             self._wall_start = self._wall0
-        plant = self.plant
         # simulated time due by now, at most the last a stamp holds (a factor of 1e300)
         target = seconds_to_ns(min(self.config.realtime_factor * max(now - self._wall0, 0.0),
                                    MAX_TIME_S))
