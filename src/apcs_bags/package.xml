@@ -16,12 +16,16 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <!-- /tf and /tf_static in bags: written with rosbags' TFMessage type, read by ROS tools -->
+  <exec_depend>tf2_msgs</exec_depend>
 
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+
+  <!-- mcap and zstandard (apcs-bag-salvage) have no rosdep key: pip, pinned in requirements.txt -->
 
   <test_depend>python3-pytest</test_depend>
 
