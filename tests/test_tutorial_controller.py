@@ -41,6 +41,7 @@ TOLERANCE = 1e-9       # of each value's peak over the run (found: below 1e-12)
 DURATION_S = 11.0
 TICKS = int(DURATION_S * 100)          # 100 Hz ticks before the last one (which may be missing)
 SLOW = {'/apcs/acs/torque', '/apcs/sensors/attitude'}     # 10 Hz
+ONCE = {'/tf_static'}     # the recorder writes the static frames once, at the start
 FAULT_LIMIT = 0.0002                   # [N m] the page's torque limit of the fault run
 STANDARD_PACKAGES = {'rclpy', 'geometry_msgs', 'sensor_msgs', 'std_msgs', 'diagnostic_msgs',
                      'rosgraph_msgs', 'builtin_interfaces'}
@@ -200,7 +201,7 @@ def differences(mine: Path, reference: Path) -> dict[str, float]:
     for topic in b:
         (exact_a, va), (exact_b, vb) = a[topic], b[topic]
         n = min(len(exact_a), len(exact_b))
-        assert n >= (TICKS // 10 if topic in SLOW else TICKS), (topic, n)
+        assert n >= (1 if topic in ONCE else TICKS // 10 if topic in SLOW else TICKS), (topic, n)
         assert exact_a[:n] == exact_b[:n], f'{topic}: stamps, names or layout differ'
         va, vb = va[:n], vb[:n]
         assert (np.isnan(va) == np.isnan(vb)).all(), f'{topic}: NaN on other ticks'
