@@ -55,16 +55,21 @@ def test_the_indices_of_a_sine_plus_offset_plus_ramp_have_their_closed_forms():
 
 def test_windows_stay_inside_one_observation_interval():
     time, error = sine_offset_ramp()
+    # a spike of 0.1 deg at 30 s, in the excluded span: fifty times the largest value elsewhere
+    error[np.argmin(np.abs(time - 30.0)), 0] = 0.1
     windows = Windows(mean_s=10.0, relative_s=2.0, drift_separation_s=20.0)
     # two intervals of 25 s: a 10 s window fits in each, a PDE pair 20 s apart in neither
     found = indices(time, error, [(0.0, 25.0), (35.0, 60.0)], windows)
     assert found['pde']['x'].value is None and found['pde']['norm'].at_s is None
     np.testing.assert_allclose(found['mpe']['x'].value, C + R * (60.0 - 999 * DT / 2),
                                rtol=1e-9)
-    # nothing of the excluded 25-35 s: the largest |x| there (crest at 32.5 s) is not seen
-    inside = [(time >= 25.0) & (time < 35.0)]
-    assert found['ape']['x'].value > np.abs(error[inside[0], 0]).max()
+    # nothing of the excluded 25-35 s: not the spike, not the RPE it would make; the APE is
+    # the last crest's, as without the spike
+    np.testing.assert_allclose(found['ape']['x'].value, C + A + R * 58.5, rtol=1e-9)
     assert not 25.0 <= found['ape']['x'].at_s < 35.0
+    np.testing.assert_allclose(found['rpe']['x'].value, A + R * 199 * DT / 2, rtol=1e-9)
+    everything = indices(time, error, [(0.0, 60.0)], windows)      # the spike, when kept
+    assert everything['ape']['x'].value == 0.1 and everything['rpe']['x'].value > 0.09
     found = indices(time, error, [(0.0, 5.0)], windows)     # shorter than the mean window
     assert found['mpe']['norm'].value is None and found['ape']['norm'].value is not None
 

@@ -297,7 +297,7 @@ def test_the_page_judges_the_run_as_the_adcs_node_is_judged(default_runs, worksp
     analysis = json.loads((workspace / 'out' / 'my_adcs' / 'analysis.json').read_text())
     (analysed,) = analysis['steps']
     assert analysed['settling_time_s'] == pytest.approx(expected_step['settling_time_s'])
-    assert analysis['reflectors']['main_reflector']['within_0_001_deg'] is True   # --plant
+    assert analysis['reflectors']['main_reflector']['within_budget'] is True   # --plant
 
 
 def test_saturation_hold_and_coast_record_the_streams_of_the_adcs_node(fault_runs):

@@ -47,10 +47,10 @@ from apcs_common.cliargs import entry_point, existing_file, finite_float, output
 from apcs_common.errors import ApcsError
 
 from .bag import BagError, read_messages
-from .budget import CONTRIBUTORS, PAPER, PAPER_DEG, BudgetFile, load_budget
+from .budget import CONTRIBUTORS, PAPER, BudgetFile, load_budget
 from .ecss import AXES, INDICES, Windows, indices, settled_intervals
 from .frequency import estimate, extrema
-from .pointing import BUDGET_DEG, Series, _held, _pulses, _steps
+from .pointing import Series, _held, _pulses, _steps
 
 _FIELD = re.compile(r'^([A-Za-z_][A-Za-z0-9_]*)(\[(\d+)\])?$')
 PRE_NOTE = ('not computed: PRE compares the means of observation periods of different runs, '
@@ -337,12 +337,16 @@ def analyse(data: dict, excitation: str | None = None, response: str | None = No
     error = np.degrees(beam.values - command)
     magnitude = np.linalg.norm(error, axis=1)
     tick = float(np.median(np.diff(beam.time))) if beam.time.size > 1 else None
+    # the whole-run figures are held against the budget file's `total` and each reflector's
+    # share against its `main_reflector` (None: the file has no budget of that name)
+    total, reflector = budgets.named('total'), budgets.named('main_reflector')
     figures = {
         'duration_s': float(beam.time[-1] - beam.time[0]), 'samples': int(beam.time.size),
-        'tick_s': tick, 'budget_deg': PAPER_DEG,
+        'tick_s': tick, 'budget_deg': {b.name: b.bound_deg for b in budgets.budgets},
         'pointing': {'peak_deg': float(magnitude.max()),
                      'rms_deg': float(np.sqrt(np.mean(magnitude ** 2))),
-                     'within_total_budget': bool(magnitude.max() <= BUDGET_DEG)},
+                     'within_total_budget': total.met(float(magnitude.max())) if total
+                     else None},
         'steps': [], 'disturbances': []}
     pulses, steps = _pulses(data['disturbance']), _steps(data['command'])
     events = sorted([w for w, _ in steps] + [s for s, _ in pulses])
@@ -359,8 +363,8 @@ def analyse(data: dict, excitation: str | None = None, response: str | None = No
         peak = float(magnitude[after].max()) if after.any() else None
         figures['disturbances'].append({'start_s': float(start), 'duration_s': float(end - start),
                                         'peak_error_deg': peak,
-                                        'within_total_budget': None if peak is None
-                                        else bool(peak <= BUDGET_DEG)})
+                                        'within_total_budget': total.met(peak) if total
+                                        else None})
     # the observation: the run without each command step's transient (docs/POINTING.md)
     t0, t1 = float(beam.time[0]), float(beam.time[-1])
     transients = _transients(figures, events, t1)
@@ -385,9 +389,9 @@ def analyse(data: dict, excitation: str | None = None, response: str | None = No
     figures['verdict'] = _verdicts(budgets, figures['ecss'], plant is not None)
     if plant is not None:
         shares = reflector_shares(data, plant)
-        bound = PAPER_DEG['main_reflector']
         figures['reflectors'] = {name: {'peak_deviation_deg': value,
-                                        'within_0_001_deg': bool(value < bound)}
+                                        'within_budget': reflector.met(value) if reflector
+                                        else None}
                                  for name, value in shares.items()}
         from apcs_dynamics.analysis import natural_frequencies
         omega = natural_frequencies(plant.assembly)
@@ -443,6 +447,11 @@ def _events_before(figures: dict, at: float | None) -> str:
     return f', after the {what} at {fmt.seconds(when, tick)}'
 
 
+def _bound(figures: dict, name: str) -> str:
+    bound = figures['budget_deg'].get(name)
+    return f'budget {name} {fmt.deg(bound)}' if bound is not None else f'no budget {name}'
+
+
 def markdown(figures: dict, bag: str) -> str:
     tick = figures.get('tick_s')
     p = figures['pointing']
@@ -453,7 +462,7 @@ def markdown(figures: dict, bag: str) -> str:
              '## Pointing (truth/beam - adcs/command)', '',
              '| figure | value | budget |', '| --- | --- | --- |',
              f'| peak, whole run (step transients included) | {fmt.deg(p["peak_deg"])} | '
-             f'{fmt.deg(BUDGET_DEG)} total |',
+             f'{_bound(figures, "total")} |',
              f'| RMS, whole run | {fmt.deg(p["rms_deg"])} | |',
              f'| stability, 1 s window, settled intervals | {fmt.deg(p["stability_1s_deg"])} | |',
              f'| stability, 10 s window, settled intervals | {fmt.deg(p["stability_10s_deg"])} '
@@ -470,8 +479,7 @@ def markdown(figures: dict, bag: str) -> str:
         peak = d['peak_error_deg']
         lines.append(f'- disturbance at {fmt.seconds(d["start_s"], tick)} for '
                      f'{fmt.seconds(d["duration_s"], tick)}: peak error after it {fmt.deg(peak)} '
-                     f'(total budget {fmt.deg(BUDGET_DEG)}: '
-                     f'{fmt.verdict(d["within_total_budget"])})')
+                     f'({_bound(figures, "total")}: {fmt.verdict(d["within_total_budget"])})')
     for s in figures['steps']:
         lines.append(f'- step of {fmt.deg(s["size_deg"])} on {s["axis"]} at '
                      f'{fmt.seconds(s["time_s"], tick)}: rise '
@@ -483,8 +491,8 @@ def markdown(figures: dict, bag: str) -> str:
                      + f', offset {fmt.deg(s.get("steady_state_offset_deg"))}')
     for name, r in figures.get('reflectors', {}).items():
         lines.append(f'- beam deviation from the {name} modes (K_V xi), whole run: peak '
-                     f'{fmt.deg(r["peak_deviation_deg"])} (budget {fmt.deg(0.001)}: '
-                     f'{fmt.verdict(r["within_0_001_deg"])})')
+                     f'{fmt.deg(r["peak_deviation_deg"])} ({_bound(figures, "main_reflector")}: '
+                     f'{fmt.verdict(r["within_budget"])})')
     if figures.get('pointing_psd_peak_hz') is not None:
         a, b = figures['pointing_psd_interval_s']
         lines.append(f'- pointing error spectrum ({fmt.seconds(a, tick)} - '

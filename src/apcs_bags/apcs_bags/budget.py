@@ -72,6 +72,10 @@ class BudgetFile:
     budgets: tuple[Budget, ...] = field(default_factory=tuple)
     path: str = '(the paper\'s budgets, no --budget)'
 
+    def named(self, name: str) -> Budget | None:
+        """The budget of that name, or None."""
+        return next((b for b in self.budgets if b.name == name), None)
+
 
 # [deg] the paper's pointing budget, the one home of these three figures
 PAPER_DEG = {'total': 0.015, 'main_reflector': 0.001, 'adcs_control': 0.002}

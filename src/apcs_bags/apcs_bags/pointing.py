@@ -151,11 +151,10 @@ def report(figures: dict) -> str:
             lines.append(f'  disturbance at {fmt.seconds(d["start_s"], tick)}: no beam sample '
                          'after it')
             continue
-        verdict = 'within' if d['within_budget'] else 'EXCEEDS'
         lines.append(f'  disturbance at {fmt.seconds(d["start_s"], tick)} for '
                      f'{fmt.seconds(d["duration_s"], tick)}: peak error after it '
-                     f'{fmt.deg(d["peak_error_deg"])} ({verdict} the '
-                     f'{fmt.deg(figures["budget_deg"])} budget)')
+                     f'{fmt.deg(d["peak_error_deg"])} ({fmt.deg(figures["budget_deg"])} total '
+                     f'budget: {fmt.verdict(d["within_budget"])})')
     for s in figures['steps']:
         settle = ('not settled' if s['settling_time_s'] is None else
                   f'settled within {fmt.deg(s["tolerance_deg"], 2)} after '
