@@ -439,6 +439,33 @@ def test_7_realtime_leaves_t0_only_once_the_observers_subscribe_and_paces_from_t
     assert plant.t_ns == 50 * MS
 
 
+def test_7_realtime_at_the_end_waits_for_the_progress_topics_then_finishes():
+    g, plant = gate(inputs=(('adcs', 10 * MS),), mode='realtime', end=40 * MS,
+                    progress_topics=('recorder/progress',), input_timeout=2.0)
+    g.start(0.0)
+    g.progress('recorder/progress', 20 * MS, 0.0)
+    g.poll(0.1)                                          # 100 ms due: the end, 40 ms, reached
+    assert plant.t_ns == 40 * MS and g.exit_code is None
+    assert g.deadline() == pytest.approx(0.1 + 2.0)      # the wait is bounded
+    g.poll(1.0)
+    assert g.exit_code is None
+    out = g.progress('recorder/progress', 40 * MS, 1.2)  # caught up: finished, complete
+    assert g.exit_code == 0 and statuses(out, 'OK')[0].name == 'finished'
+
+
+def test_7_realtime_a_progress_topic_behind_at_the_end_for_the_timeout_ends_it_incomplete():
+    g, plant = gate(inputs=(('adcs', 10 * MS),), mode='realtime', end=40 * MS,
+                    progress_topics=('recorder/progress',), input_timeout=2.0)
+    g.start(0.0)
+    g.progress('recorder/progress', 20 * MS, 0.0)
+    g.poll(0.1)
+    g.poll(2.0)
+    assert g.exit_code is None
+    out = g.poll(2.2)
+    assert g.exit_code == EXIT_INCOMPLETE
+    assert 'recorder/progress' in statuses(out, 'ERROR')[0].message
+
+
 def test_7_realtime_observers_that_never_subscribe_stop_the_run_after_the_startup_timeout():
     g, plant = gate(inputs=(('adcs', 10 * MS),), mode='realtime', observers=('viewer',),
                     startup_timeout=3.0, observers_ready=lambda names: False)

@@ -367,6 +367,9 @@ class DynamicsGate:
         if config.mode == 'realtime':
             if t == 0 and self._observers:       # waiting for them: no time is due yet
                 return None
+            if t >= self.end:                    # waiting for the observers' progress
+                since = self._progress_waiting_since
+                return None if since is None else since + config.input_timeout
             return self._wall0 + (t + self.plant.step_ns) * 1e-9 / config.realtime_factor
         timeout = config.startup_timeout if t == 0 else config.input_timeout
         times = [since + timeout for since in self.schedule.waiting_since(t)]
@@ -541,6 +544,16 @@ class DynamicsGate:
         if target > plant.t_ns:
             self._integrate_to(target, out)
         if plant.t_ns >= self.end and self.exit_code is None:
+            if self._behind(plant.t_ns, 0, now):
+                # as in lock-step, the end waits for the observers of progress_topics (the
+                # recorder, the live viewer) to catch up: progress() finishes the run once they
+                # have; after input_timeout the run ends without them, saying so (incomplete)
+                if now - self._progress_waiting_since <= self.config.input_timeout:
+                    return
+                for topic, done in list(self._progress.items()):
+                    if done < plant.t_ns:
+                        del self._progress[topic]
+                        self._dropped[topic] = plant.t_ns
             self._finish(now, out)
 
     def _stop(self, out: list, name: str, text: str) -> None:
