@@ -55,7 +55,8 @@ def client() -> Path:
     lock = (CLIENT / 'package-lock.json').read_bytes()
     cache = Path(os.environ.get('APCS_NPM_CACHE', Path.home() / '.cache/apcs')).expanduser()
     folder = cache / f'foxglove_client-{hashlib.sha256(lock).hexdigest()[:16]}'
-    if not (folder / 'node_modules/@foxglove/ws-protocol').is_dir():
+    installed = folder / 'installed'      # written once npm ci has finished: a cut install redone
+    if not installed.is_file():
         folder.mkdir(parents=True, exist_ok=True)
         for name in ('package.json', 'package-lock.json'):
             shutil.copy(CLIENT / name, folder / name)
@@ -64,6 +65,7 @@ def client() -> Path:
                                 stdin=subprocess.DEVNULL)
         if result.returncode:
             pytest.fail(f'npm ci in {folder} failed:\n{(result.stdout + result.stderr)[-3000:]}')
+        installed.write_text('npm ci finished\n')
     shutil.copy(CLIENT / 'client.js', folder / 'client.js')     # the repository's, always
     return folder
 

@@ -275,17 +275,6 @@ def with_viewer(system: System, port: int, host: str, wait: str,
     return dataclasses.replace(system, nodes=(viewer, *system.nodes))
 
 
-def live_port(live: int | str) -> int:
-    """``--live [PORT]`` as a port number 1-65535."""
-    try:
-        port = int(str(live), 10)
-    except ValueError:
-        port = -1
-    if not 1 <= port <= 65535:
-        raise ConfigurationError(f'--live {live}: expected a TCP port 1-65535')
-    return port
-
-
 ADDED = ('recorder', 'viewer')      # the nodes a launch adds (--record, --live)
 
 
@@ -355,7 +344,8 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
     if live is None and (live_host is not None or live_wait != 'first'):
         raise ConfigurationError('--live-host and --live-wait go with --live [PORT]')
     if live is not None:
-        from apcs_viewer.live import DEFAULT_HOST, WAITS, check_address
+        from apcs_viewer.live import check_address
+        from apcs_viewer.settings import DEFAULT_HOST, WAITS, port_number
         if engine != 'processes':
             raise ConfigurationError(f'--live and --engine {engine}: the live view forwards '
                                      'the run from DDS; use the processes engine (the default)')
@@ -366,7 +356,7 @@ def check(system: System, *, engine: str = 'processes', compose: bool = False,
             raise ConfigurationError(f'--live-wait {live_wait!r}: expected one of '
                                      f'{", ".join(WAITS)}')
         live_host = DEFAULT_HOST if live_host is None else live_host
-        port = live_port(live)
+        port = port_number(live)
         check_address(live_host, port)
     _check_names(system)
     _check_params_files(system)

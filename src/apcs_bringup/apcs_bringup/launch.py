@@ -49,6 +49,7 @@ from apcs_common.cliargs import entry_point
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
 from apcs_common.errors import ApcsError
 from apcs_common.resources import find_executable, system_file
+from apcs_viewer import settings as live
 
 # the plan of a run lives in check.py, which every launch runs first
 from .check import ENGINES, containers_of, headerless_every
@@ -418,14 +419,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--record', metavar='DIR', help='record every topic to this bag folder')
     parser.add_argument('--storage', default='mcap', choices=('mcap', 'sqlite3'),
                         help='bag storage (with --record)')
-    parser.add_argument('--live', nargs='?', const='8765', metavar='PORT',
+    parser.add_argument('--live', nargs='?', const=str(live.DEFAULT_PORT), metavar='PORT',
                         help='watch the run live in Foxglove: a WebSocket server on PORT '
-                        '(default 8765) of --live-host; the run starts once a client has '
-                        'subscribed (--live-wait; docs/LIVE.md)')
+                        f'(default {live.DEFAULT_PORT}) of --live-host; the run starts once a '
+                        'client has subscribed (--live-wait; docs/LIVE.md)')
     parser.add_argument('--live-host', metavar='ADDRESS',
                         help='the address the live view listens on (default 127.0.0.1, this '
                         'host only)')
-    parser.add_argument('--live-wait', default='first', choices=('first', 'all', 'none'),
+    parser.add_argument('--live-wait', default=live.WAITS[0], choices=live.WAITS,
                         help='with --live, start the run once a client has subscribed to a '
                         'channel (first, the default), once every channel has a subscriber '
                         '(all), or at once (none)')

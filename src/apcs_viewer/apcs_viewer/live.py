@@ -29,14 +29,8 @@ from apcs_bags.topics import CONTRACT_TOPICS, absolute
 from apcs_common.errors import ConfigurationError
 from apcs_common.params import choice, integer, numbers, string, strings
 
-DEFAULT_HOST = '127.0.0.1'
-DEFAULT_PORT = 8765
-# the per-client queue of the server (foxglove-sdk's message_backlog_size; its default 1024
-# would hold 0.8 s of an ets6 run, some 1,330 messages per simulated second): a client that falls this many
-# messages behind loses the oldest (docs/LIVE.md)
-DEFAULT_BACKLOG = 200_000
-WAITS = ('first', 'all', 'none')
-SUBPROTOCOL = 'foxglove.sdk.v1'       # the only WebSocket subprotocol foxglove-sdk accepts
+from .settings import DEFAULT_BACKLOG, DEFAULT_HOST, DEFAULT_PORT, WAITS, port_number
+
 
 
 def ready_line(wait: str) -> str:
@@ -112,11 +106,13 @@ def check_address(host: str, port: int, probe: bool = True) -> None:
     except ValueError:
         raise ConfigurationError(f'--live-host {host!r}: expected an IP address (e.g. '
                                  f'{DEFAULT_HOST}, the default)') from None
-    if isinstance(port, bool) or not isinstance(port, int) or not 1 <= port <= 65535:
-        raise ConfigurationError(f'--live {port!r}: expected a TCP port 1-65535')
+    port = port_number(port)
     if not probe:
         return
     with socket.socket(family, socket.SOCK_STREAM) as sock:
+        # as the server binds (tokio sets SO_REUSEADDR): a port whose last connection is in
+        # TIME_WAIT after an earlier live run is free for it
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             sock.bind((host, port))
         except OSError as exc:
@@ -159,11 +155,26 @@ class _Listener:
         self._subscribed: dict[int, set[int]] = {}     # channel id -> client ids
         self._ever: set[int] = set()                   # channels ever subscribed
         self._parameters = parameters
+        self._latched: set[str] = set()                # topics sent once, for all time
+        self._late: set[str] = set()                   # of them, subscribed after the send
 
     def on_subscribe(self, client, channel) -> None:
         with self._lock:
             self._subscribed.setdefault(channel.id, set()).add(client.id)
             self._ever.add(channel.id)
+            if channel.topic in self._latched:
+                self._late.add(channel.topic)
+
+    def latched(self, topic: str) -> None:
+        """``topic``'s one message has been sent: a subscriber from now on needs it again."""
+        with self._lock:
+            self._latched.add(topic)
+
+    def late(self) -> set[str]:
+        """The latched topics subscribed since their message was sent (and forgets them)."""
+        with self._lock:
+            late, self._late = self._late, set()
+            return late
 
     def on_unsubscribe(self, client, channel) -> None:
         with self._lock:
@@ -218,6 +229,7 @@ class LiveServer:
             raise ConfigurationError(f'--live {settings.port} on {settings.host}: cannot '
                                      f'listen there ({" ".join(str(exc).split())})') from None
         self.forwarded = 0
+        self._latest: dict[str, tuple[bytes, int]] = {}    # latched topic -> its message
 
     @property
     def url(self) -> str:
@@ -238,6 +250,21 @@ class LiveServer:
         """Send one message's CDR bytes, unchanged, to the clients subscribed to its topic."""
         self.channels[topic].log(bytes(data), log_time=log_time_ns)
         self.forwarded += 1
+
+    def latch(self, topic: str, data: bytes, log_time_ns: int) -> None:
+        """Send the one message of a topic that has one for the whole run (``/tf_static``),
+        and remember it: :meth:`relatch` sends it again once a client subscribes later
+        (foxglove-sdk keeps no message for late subscribers, as DDS's TRANSIENT_LOCAL does)."""
+        self._latest[topic] = (bytes(data), log_time_ns)
+        self._listener.latched(topic)     # first: a subscriber from here on is sent it again
+        self.forward(topic, data, log_time_ns)
+
+    def relatch(self) -> None:
+        """Send again each latched message whose topic a client subscribed to after it was
+        sent (every subscriber of that channel gets it again: the same static frames)."""
+        for topic in self._listener.late():
+            data, log_time_ns = self._latest[topic]
+            self.channels[topic].log(data, log_time=log_time_ns)
 
     def time(self, t_ns: int) -> None:
         """The server's time (simulated: each /clock)."""

@@ -31,6 +31,7 @@ from apcs_common.ros.local_bus import BusNode
 from apcs_common.ros.qos import DIAGNOSTICS_QOS, LOCKSTEP_QOS
 from apcs_common.ros.runner import NodeConfigurationError, run_node
 
+from apcs_bags.frames import TF_STATIC_TOPIC
 from apcs_bags.tfstream import TfStream
 from apcs_bags.topics import HEADERLESS
 
@@ -86,18 +87,24 @@ class ViewerNode(BusNode):
     def _on(self, topic: str, data: bytes, headerless: bool) -> None:
         stamp = self._clock if headerless else wire.leading_stamp(data)
         self._server.forward(topic, data, stamp)
-        for tf_topic, tf_stamp, tf_data in self._tf.take(topic, stamp, data):
-            self._server.forward(tf_topic, tf_data, tf_stamp)
+        self._forward_tf(self._tf.take(topic, stamp, data))
         if topic == '/clock':
+            self._server.relatch()        # /tf_static again for a client that came later
             self._clock = stamp
             self._server.time(stamp)
             self._progress.publish(wire.clock(stamp))
 
+    def _forward_tf(self, messages) -> None:
+        for tf_topic, tf_stamp, tf_data in messages:
+            if tf_topic == TF_STATIC_TOPIC:
+                self._server.latch(tf_topic, tf_data, tf_stamp)
+            else:
+                self._server.forward(tf_topic, tf_data, tf_stamp)
+
     def destroy_node(self):
         try:
             if self._server is not None:
-                for tf_topic, tf_stamp, tf_data in self._tf.finish():
-                    self._server.forward(tf_topic, tf_data, tf_stamp)
+                self._forward_tf(self._tf.finish())
                 self._server.stop()
                 print(f'live view: stopped after {self._server.forwarded} messages',
                       flush=True)
