@@ -4,7 +4,9 @@ The default run (ets6, 1 N m for 0.4 s about body x at 10 s) rings at the paddle
 coupled mode for the rest of its 40 s. This runs the same 40 s scenario with one change at a
 time (the in-process engine: the same cores and numbers as over DDS, about 2 s each) and
 prints, per variant, the largest beam pointing error |truth/beam - adcs/command| (the norm of
-x and y) from given times on, against the 0.002 deg ADCS control accuracy budget:
+x and y) from 12, 20 and 30 s on, and whether it is within the 0.002 deg of the ADCS control
+accuracy from 20 s on (about 10 s after the pulse; the report's budget is the APE over every
+settled interval, the pulse's response included, which no variant meets). About 35 s:
 
     .venv/bin/python tools/paddle_mode_study.py [--out DIR]
 
@@ -27,14 +29,14 @@ import numpy as np
 import yaml
 
 from apcs_bags.bag import read_messages
+from apcs_bags.budget import PAPER_DEG
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 PLANT = REPO / 'ros2_ws/config/plants/ets6.yaml'
-BUDGET_DEG = 0.002
+ADCS_PARAMS = REPO / 'src/apcs_adcs/config/adcs.yaml'
+BUDGET_DEG = PAPER_DEG['adcs_control']
 FROM_S = (12.0, 20.0, 30.0)
-ACS_KD = (1265.364, 231.441, 1299.753)       # src/apcs_acs/config/acs.yaml
-ADCS_GAINS = {'kp': 0.1487, 'ki': 0.03377, 'kd': 0.1914}   # src/apcs_adcs/config/adcs.yaml
 
 
 def paddle_damping(zeta: float, folder: Path) -> list[str]:
@@ -52,8 +54,9 @@ def acs_rolloff(frequency: float) -> list[str]:
 
 
 def adcs_gains(factor: float) -> list[str]:
-    return [f'adcs.{name}=[{value * factor}, {value * factor}]'
-            for name, value in ADCS_GAINS.items()]
+    shipped = yaml.safe_load(ADCS_PARAMS.read_text())['/**']['ros__parameters']
+    return [f'adcs.{name}=[{", ".join(str(v * factor) for v in shipped[name])}]'
+            for name in ('kp', 'ki', 'kd')]
 
 
 def residual(bag: Path) -> dict[float, float]:

@@ -15,7 +15,7 @@ length), and writes what it kept to a new, complete bag at OUTPUT, with a true m
 What a cut leaves: every chunk that ends before the cut, whole. The chunk the cut falls in is
 lost entirely, compressed or not: the library reads a chunk record whole before it
 decompresses it (a zstd frame cut short does not decompress), so at most about 1 MiB of
-records (the writer's chunk size, about 4 s of the default run) is lost, plus what the
+records (the writer's chunk size, about 5 s of the default run) is lost, plus what the
 writer still held. The command names every dropped chunk and the bytes it could not read.
 """
 
