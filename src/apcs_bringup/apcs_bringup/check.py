@@ -260,7 +260,8 @@ def with_viewer(system: System, port: int, host: str, wait: str,
             spec = dataclasses.replace(spec, parameters=params)
         nodes.append(spec)
     system = dataclasses.replace(system, nodes=tuple(nodes))
-    shown = run_parameters(system, extra)          # as the nodes get them, viewer included
+    # as the nodes get them (the dynamics' wait for the viewer included; not the viewer's own)
+    shown = run_parameters(system, extra)
     plant = dynamics_parameters(system, extra).get('plant_file')   # for /tf's geometry
     streams = recorded_streams(system, extra)                    # for /tf's ticks
     viewer = NodeSpec('viewer', 'apcs-view', 'apcs_viewer.ros.node:ViewerNode', (),
