@@ -17,6 +17,7 @@ touch no ROS entity: a steady timer of this node looks at what they saw.
 from __future__ import annotations
 
 import importlib
+import time
 
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
@@ -41,6 +42,9 @@ from ..live import LiveServer, ready_line, viewer_settings
 VIEWER_QOS = QoSProfile(reliability=LOCKSTEP_QOS.reliability, durability=LOCKSTEP_QOS.durability,
                         history=HistoryPolicy.KEEP_LAST, depth=10000)
 LOOK_S = 0.05          # [s] wall: how often the subscriptions of the clients are looked at
+# [s] wall: what the server's client queues get to drain before it stops (foxglove-sdk shows
+# no way to see them empty; a client on loopback takes the last tick's messages in far less)
+FLUSH_S = 0.5
 
 
 class ViewerNode(BusNode):
@@ -105,6 +109,7 @@ class ViewerNode(BusNode):
         try:
             if self._server is not None:
                 self._forward_tf(self._tf.finish())
+                time.sleep(FLUSH_S)
                 self._server.stop()
                 print(f'live view: stopped after {self._server.forwarded} messages',
                       flush=True)
