@@ -32,5 +32,5 @@ def port_number(value) -> int:
         except ValueError:
             port = -1
     if not 1 <= port <= 65535:
-        raise ConfigurationError(f'--live {value!r}: expected a TCP port 1-65535')
+        raise ConfigurationError(f'--live {value}: expected a TCP port 1-65535')
     return port
