@@ -1,6 +1,9 @@
 """The topics of the contract (docs/INTERFACES.md) and their message types, for recording."""
 
+import math
+
 from apcs_common.core import HEADERLESS_TYPES
+from apcs_common.errors import ConfigurationError
 
 from .frames import TF_STATIC_TOPIC, TF_TOPIC, TF_TYPE
 
@@ -31,3 +34,23 @@ def absolute(topic: str, namespace: str) -> str:
     if topic.startswith('/'):
         return topic
     return f'{namespace.rstrip("/")}/{topic}'
+
+
+def expected_streams(topics: list, periods: list, namespace: str = '/') -> dict[str, int]:
+    """The parameters expected_topics and expected_periods (of the recorder and the live viewer)
+    checked: absolute topic name -> period [ns]."""
+    if len(topics) != len(periods):
+        raise ConfigurationError(f'parameters expected_topics {topics} and expected_periods '
+                                 f'{periods}: expected one period per topic')
+    recorded = {absolute(topic, namespace) for topic in CONTRACT_TOPICS}
+    streams = {}
+    for topic, period in zip(topics, periods):
+        if not isinstance(topic, str) or absolute(topic, namespace) not in recorded:
+            raise ConfigurationError(f'parameter expected_topics: {topic!r} is not a recorded '
+                                     f'topic; expected some of {list(CONTRACT_TOPICS)}')
+        if (isinstance(period, bool) or not isinstance(period, (int, float))
+                or not math.isfinite(period) or not period > 0):
+            raise ConfigurationError(f'parameter expected_periods: {period!r} for {topic}; '
+                                     'expected a period > 0 [s]')
+        streams[absolute(topic, namespace)] = round(period * 1e9)
+    return streams

@@ -25,7 +25,7 @@ from typing import Any, NamedTuple
 from apcs_bags.bag import TYPESTORE
 from apcs_bags.frames import DEFAULT_GEOMETRY, Geometry, load_geometry
 from apcs_bags.tfstream import TF_TOPICS
-from apcs_bags.topics import CONTRACT_TOPICS, absolute
+from apcs_bags.topics import CONTRACT_TOPICS, absolute, expected_streams
 from apcs_common.errors import ConfigurationError
 from apcs_common.params import choice, integer, numbers, string, strings
 
@@ -73,12 +73,7 @@ def viewer_settings(params, name: str = 'viewer', namespace: str = '/') -> Viewe
     periods = params.get('expected_periods', [], 'the period of each expected topic', 's',
                          kind='double[]', rule=numbers(above=0))
     check_address(host, port, probe=False)
-    if len(topics) != len(periods):
-        raise ConfigurationError(f'parameters expected_topics {list(topics)} and '
-                                 f'expected_periods {list(periods)}: expected one period per '
-                                 'topic')
-    expected = {absolute(topic, namespace): round(period * 1e9)
-                for topic, period in zip(topics, periods)}
+    expected = expected_streams(list(topics), list(periods), namespace)
     geometry = load_geometry(plant_file) if plant_file else DEFAULT_GEOMETRY
     return ViewerSettings(host, port, wait, backlog, run_parameters(text), geometry, expected)
 

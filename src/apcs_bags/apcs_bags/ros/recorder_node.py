@@ -40,7 +40,6 @@ records, one /tf per tick, and /tf_static once at the start; parameter ``plant_f
 from __future__ import annotations
 
 import importlib
-import math
 import time
 from collections import deque
 
@@ -63,7 +62,7 @@ from ..bag import STORAGES, BagWriter, header_stamp
 from ..frames import DEFAULT_GEOMETRY, Geometry, load_geometry
 from ..tfstream import TF_TOPICS, TfStream
 from ..writer_process import BagWriterProcess
-from ..topics import CONTRACT_TOPICS, HEADERLESS, absolute
+from ..topics import CONTRACT_TOPICS, HEADERLESS, absolute, expected_streams
 
 # the lock-step QoS with a deep reader history, so that a burst is queued, not dropped
 RECORDER_QOS = QoSProfile(reliability=LOCKSTEP_QOS.reliability, durability=LOCKSTEP_QOS.durability,
@@ -79,7 +78,7 @@ class RecorderSettings(NamedTuple):
     storage: str
     writer: str                 # 'auto', 'inline' or 'process'
     headerless_every: int
-    expected: dict[str, int]    # topic (as given) -> period [ns]
+    expected: dict[str, int]    # absolute topic -> period [ns]
     geometry: Geometry          # of /tf and /tf_static (the plant's, or the default)
 
 
@@ -123,25 +122,6 @@ def recorder_settings(params, name: str = 'recorder', namespace: str = '/') -> R
                             geometry)
 
 
-def expected_streams(topics: list, periods: list, namespace: str = '/') -> dict[str, int]:
-    """expected_topics and expected_periods checked: topic -> period [ns]."""
-    if len(topics) != len(periods):
-        raise ConfigurationError(f'parameters expected_topics {topics} and expected_periods '
-                                 f'{periods}: expected one period per topic')
-    recorded = {absolute(topic, namespace) for topic in CONTRACT_TOPICS}
-    streams = {}
-    for topic, period in zip(topics, periods):
-        if not isinstance(topic, str) or absolute(topic, namespace) not in recorded:
-            raise ConfigurationError(f'parameter expected_topics: {topic!r} is not a recorded '
-                                     f'topic; expected some of {list(CONTRACT_TOPICS)}')
-        if (isinstance(period, bool) or not isinstance(period, (int, float))
-                or not math.isfinite(period) or not period > 0):
-            raise ConfigurationError(f'parameter expected_periods: {period!r} for {topic}; '
-                                     'expected a period > 0 [s]')
-        streams[topic] = round(period * 1e9)
-    return streams
-
-
 class RecorderNode(BusNode):
     SUMMARY = ('The recorder: writes every contract topic to a rosbag2 bag (MCAP with zstd '
                'chunks by default) as it is published (serialised, unchanged), stamped with '
@@ -163,8 +143,7 @@ class RecorderNode(BusNode):
         namespace = self.get_namespace()
         topics = {absolute(topic, namespace): msgtype for topic, msgtype in CONTRACT_TOPICS.items()}
         topics.update(TF_TOPICS)                 # written by the recorder itself
-        self._tf = TfStream(namespace, geometry, {absolute(topic, namespace): period
-                                                  for topic, period in expected.items()})
+        self._tf = TfStream(namespace, geometry, expected)
         try:
             if writer == 'process':
                 self._bag = BagWriterProcess(output, storage, topics)
@@ -193,8 +172,7 @@ class RecorderNode(BusNode):
                 qos, raw=True)
         self._progress = self.create_publisher(Clock, 'recorder/progress', LOCKSTEP_QOS)
         # topic -> (period [ns], stamp of its latest message written, -1: none yet)
-        self._streams = {absolute(topic, namespace): [period, -1]
-                         for topic, period in expected.items()}
+        self._streams = {topic: [period, -1] for topic, period in expected.items()}
         self._gone: set[str] = set()          # expected topics whose publishers all left
         self._reported = -1                   # the progress last published [ns]
         self._moved = time.monotonic()        # wall time it last moved [s]
