@@ -42,8 +42,8 @@ API (fixed; another package imports it):
   -> bytes``: the same from the truth messages' CDR (truth/attitude, truth/apm, truth/beam).
 - ``tick_transforms``, ``static_transforms`` (lists of ``Transform``) and ``encode_tf``
   (stamp, transforms -> bytes) are the steps of the two above;
-  ``quaternion_multiply``, ``quaternion_conjugate``, ``axis_angle_quaternion``,
-  ``rotation_vector_quaternion`` and ``rotate`` the quaternion maths.
+  ``quaternion_multiply``, ``quaternion_conjugate``, ``axis_angle_quaternion`` and ``rotate``
+  the quaternion maths (a rotation vector's quaternion: ``apcs_common.rotations``).
 - ``TF_TYPE``: 'tf2_msgs/msg/TFMessage'; ``TF_TOPIC``, ``TF_STATIC_TOPIC``: '/tf', '/tf_static'.
 """
 
@@ -55,6 +55,7 @@ from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
 from apcs_common import wire
+from apcs_common.rotations import rotation_vector_to_quaternion
 
 TF_TYPE = 'tf2_msgs/msg/TFMessage'
 TF_TOPIC = '/tf'
@@ -105,16 +106,6 @@ def axis_angle_quaternion(axis: Sequence[float], angle_rad: float) -> Quaternion
     half = 0.5 * float(angle_rad)
     s = math.sin(half)
     return (s * axis[0], s * axis[1], s * axis[2], math.cos(half))
-
-
-def rotation_vector_quaternion(theta: Sequence[float]) -> Quaternion:
-    """The rotation by |theta| [rad] about theta / |theta|."""
-    x, y, z = float(theta[0]), float(theta[1]), float(theta[2])
-    angle = math.sqrt(x * x + y * y + z * z)
-    if angle < 1e-300:
-        return (0.0, 0.0, 0.0, 1.0)
-    s = math.sin(0.5 * angle) / angle
-    return (s * x, s * y, s * z, math.cos(0.5 * angle))
 
 
 def rotate(q: Sequence[float], v: Sequence[float]) -> Vector:
@@ -205,7 +196,7 @@ def tick_transforms(attitude: Sequence[float] | None = None,
         out.append(Transform(APM, SUBREFLECTOR, zero,
                              (0.0, 0.0, 0.0, 1.0) if q is None else _normalised(q)))
     if beam is not None and q_att is not None:
-        q_beam = rotation_vector_quaternion((float(beam[0]), float(beam[1]), 0.0))
+        q_beam = rotation_vector_to_quaternion((beam[0], beam[1], 0.0))
         out.append(Transform(BODY, BEAM, geometry.beam_B,
                              _normalised(quaternion_multiply(quaternion_conjugate(q_att),
                                                              q_beam))))

@@ -20,6 +20,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from apcs_common.rotations import rotation_vector_to_quaternion
+
 from .errors import ModelError
 from .nonlinear import quaternion_to_rotation_vector
 from .plant import Plant
@@ -34,17 +36,6 @@ class Truth(NamedTuple):
     apm_rate: np.ndarray     # (n_axes,) drive rates [rad/s]
     beam: np.ndarray         # (2,) beam pointing error x, y [rad]
     modes: np.ndarray        # (n_modes,) modal coordinates [kg^0.5 m]
-
-
-def rotation_vector_to_quaternion(theta) -> list[float]:
-    """Quaternion x, y, z, w of a rotation vector (three floats: plain floats beat arrays)."""
-    x, y, z = theta
-    x, y, z = float(x), float(y), float(z)
-    angle = math.sqrt(x * x + y * y + z * z)
-    if angle < 1e-12:
-        return [0.5 * x, 0.5 * y, 0.5 * z, 1.0]
-    half = math.sin(angle / 2)
-    return [half * (x / angle), half * (y / angle), half * (z / angle), math.cos(angle / 2)]
 
 
 class ZohIntegration:
