@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from apcs_bags.bag import read_messages
 from apcs_bags.budget import PAPER_DEG
+from apcs_bags.pointing import _held, load_series
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -60,15 +60,10 @@ def adcs_gains(factor: float) -> list[str]:
 
 
 def residual(bag: Path) -> dict[float, float]:
-    beam, command = [], []
-    for topic, stamp, msg in read_messages(bag, ['/apcs/truth/beam', '/apcs/adcs/command']):
-        (beam if topic.endswith('beam') else command).append(
-            (stamp * 1e-9, msg.vector.x, msg.vector.y))
-    beam, command = np.array(beam), np.array(command)
-    if beam.shape != command.shape or not np.array_equal(beam[:, 0], command[:, 0]):
-        raise SystemExit(f'{bag}: truth/beam and adcs/command are not on one time grid')
-    error = np.degrees(np.hypot(*(beam[:, 1:] - command[:, 1:]).T))
-    return {start: float(error[beam[:, 0] >= start].max()) for start in FROM_S}
+    series = load_series(bag)           # as apcs-pointing reads the beam error
+    beam = series['beam']
+    error = np.degrees(np.linalg.norm(beam.values - _held(series['command'], beam.time), axis=1))
+    return {start: float(error[beam.time >= start].max()) for start in FROM_S}
 
 
 def run(name: str, sets: list[str], folder: Path) -> dict[float, float]:
