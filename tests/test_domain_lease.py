@@ -185,6 +185,23 @@ def test_the_domain_is_clear_only_once_every_input_shows_a_publisher():
         'foreign participants in ROS domain 57: node /intruder (')
 
 
+def test_the_domain_is_clear_only_once_every_node_of_the_run_shows():
+    # a node that observes only (no input of t = 0 comes from it) may still be starting
+    own = ['/apcs/dynamics', '/apcs/recorder', '/apcs/echo']
+    watch = ForeignWatch(own, 57)
+    starting = Graph(('/apcs/dynamics', '/apcs/recorder'),
+                     {'d': frozenset({'/apcs/dynamics'}), 'r': frozenset({'/apcs/recorder'})})
+    assert watch.check(starting, 0.0) == (False, '') and watch.absent == ['/apcs/echo']
+    assert watch.check(starting, 100.0) == (False, '')     # no grace: the gate times it out
+    # its endpoints name it before the node list does: it is there
+    named = Graph(starting.nodes, {**starting.participants, 'e': frozenset({'/apcs/echo'})})
+    assert watch.check(named, 100.5) == (True, '') and watch.absent == []
+    # a part's watcher is named for each node run elsewhere (the launch does not know how they
+    # are parted): of the run if it shows, not waited for
+    parted = ForeignWatch([*own, '/apcs/_apcs_end_of_echo'], 57)
+    assert parted.check(named, 0.0) == (True, '') and parted.absent == []
+
+
 def test_a_participant_without_nodes_is_waited_for_then_refused():
     own = ['/apcs/dynamics']
     watch = ForeignWatch(own, 57, grace_s=2.0)
@@ -391,6 +408,40 @@ def test_a_refusal_stops_the_gate_at_t_0_with_status_2_naming_it():
     assert gate.status == 'stopped: foreign participants in ROS domain 5: node /intruder (...)'
     assert [item.message for item in out if getattr(item, 'level', '') == 'ERROR'] == [
         'foreign participants in ROS domain 5: node /intruder (...)']
+
+
+def test_a_node_of_the_run_that_never_shows_stops_the_gate_at_its_start_up_timeout():
+    from apcs_common.lockstep import EXIT_STOPPED, DynamicsConfig, DynamicsGate
+
+    class Admit:                               # as foreign.Admission: the nodes not seen yet
+        absent = ['/apcs/echo']
+
+        def __call__(self, own, now):
+            return not self.absent, ''
+    config = DynamicsConfig(inputs=(('acs', 10_000_000),), output_periods={'clock': 10_000_000},
+                            namespace='/apcs', run_nodes=('/apcs/dynamics', '/apcs/acs',
+                                                          '/apcs/echo'), startup_timeout=3.0)
+    admit = Admit()
+    gate = DynamicsGate(SteppedPlant(), config, admit=admit)
+    gate.start(0.0)
+    gate.command('acs', 0, 'torque', 0.1)
+    assert gate.plant.t_ns == 0 and gate.waiting_for == ['/apcs/echo']
+    assert gate.deadline() == 3.0
+    gate.poll(2.9)
+    assert gate.exit_code is None and gate.plant.t_ns == 0     # waited for
+    out = gate.poll(3.1)
+    assert gate.exit_code == EXIT_STOPPED and gate.plant.t_ns == 0
+    assert [item.message for item in out if getattr(item, 'level', '') == 'ERROR'] == [
+        "nodes ['/apcs/echo'] of the run did not appear in the ROS graph within 3 s (wall); "
+        'stopping']
+    # one that shows in time: the run goes on
+    admit = Admit()
+    gate = DynamicsGate(SteppedPlant(), config, admit=admit)
+    gate.start(0.0)
+    gate.command('acs', 0, 'torque', 0.1)
+    admit.absent = []
+    gate.poll(2.5)
+    assert gate.plant.t_ns == 10_000_000 and gate.exit_code is None
 
 
 def test_without_run_nodes_the_domain_is_not_looked_at():

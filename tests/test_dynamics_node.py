@@ -320,6 +320,8 @@ SLOW_CORE = textwrap.dedent('''
 ''')
 SLOW_NODE = textwrap.dedent('''
     import sys
+    import time
+    time.sleep(float(sys.argv.pop(1)))        # a node that takes this long to start [s]
     from apcs_common.ros.core_node import CoreNode, main_of
     from slow_echo import SlowEcho
 
@@ -331,13 +333,19 @@ SLOW_NODE = textwrap.dedent('''
 ''')
 
 
-def test_the_recording_waits_for_a_stream_that_lags_behind_the_clock(tmp_path, monkeypatch):
+def test_the_recording_waits_for_a_stream_that_starts_late_and_lags_behind_the_clock(
+        tmp_path, monkeypatch):
+    from apcs_bags.ros.recorder_node import STALL_S
     (tmp_path / 'slow_echo.py').write_text(SLOW_CORE)
     (tmp_path / 'slow_node.py').write_text(SLOW_NODE)
     monkeypatch.setenv('PYTHONPATH', os.pathsep.join(
         [str(tmp_path), *filter(None, [os.environ.get('PYTHONPATH')])]))
+    # no input of the dynamics comes from it: only the run's wait for all its nodes at t = 0
+    # keeps the run (and the recorder, which gives up a stream with no publisher STALL_S after
+    # t = 0 is left) from leaving without it (CI once saw a loaded machine start it so late)
     echo = {'name': 'echo', 'executable': sys.executable, 'core': 'slow_echo:SlowEcho',
-            'args': [str(tmp_path / 'slow_node.py')], 'parameters': {'delay': 0.02}}
+            'args': [str(tmp_path / 'slow_node.py'), str(STALL_S + 1.0)],
+            'parameters': {'delay': 0.02}}
     system = acs_system(tmp_path)
     nodes = yaml.safe_load(system.read_text())['nodes'] + [echo]
     system = write_system(tmp_path / 'slow.yaml', nodes)
@@ -346,6 +354,7 @@ def test_the_recording_waits_for_a_stream_that_lags_behind_the_clock(tmp_path, m
     bag = read_bag(run.bag)
     # 101 ticks of 20 ms each: 2 s of wall time behind a run that computes 1 s in a fraction
     # of that; every one is in the bag, equal to the truth it echoes
-    assert [t for t, _ in bag['/apcs/sensors/rf']] == [k * 10_000_000 for k in range(101)]
+    assert [t for t, _ in bag['/apcs/sensors/rf']] == [k * 10_000_000 for k in range(101)], \
+        run.output[-4000:]
     np.testing.assert_array_equal([msg.vector.z for _, msg in bag['/apcs/sensors/rf']],
                                   rates_of(bag))

@@ -92,8 +92,9 @@ def test_a_stream_whose_publishers_left_is_no_longer_waited_for_until_it_publish
 
 def test_a_stream_that_never_had_a_publisher_is_no_longer_waited_for_after_the_first_clock(
         tmp_path):
-    # its node was never started (another --only part) or died at start-up: the progress
-    # follows the other streams once STALL_S (wall) has passed since the first /clock
+    # its node died at start-up (the dynamics left t = 0 once it was in the graph) or was
+    # never started (a run without run_nodes): the progress follows the other streams once
+    # STALL_S (wall) has passed since the first /clock
     import rclpy
 
     from apcs_bags.ros.recorder_node import STALL_S

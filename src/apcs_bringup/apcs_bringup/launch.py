@@ -49,6 +49,7 @@ from apcs_common.cliargs import entry_point
 from apcs_common.environment import ensure_dds_environment, is_xmlparser_error
 from apcs_common.errors import ApcsError
 from apcs_common.resources import find_executable, system_file
+from apcs_common.rosnames import WATCHER_PREFIX
 from apcs_viewer import settings as live
 
 # the plan of a run lives in check.py, which every launch runs first
@@ -152,7 +153,7 @@ def run_nodes(system: System) -> list[str]:
 def watch_name(first: str) -> str:
     """The node name of the watcher of a part of a system (``ros/watch.py``) whose first node
     is ``first``: one per part, as parts share no node."""
-    return f'_apcs_end_of_{first}'
+    return f'{WATCHER_PREFIX}{first}'
 
 
 def build_commands(system: System, compose: bool, extra: dict[str, dict]) -> list[tuple[str, list[str]]]:

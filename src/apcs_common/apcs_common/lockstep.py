@@ -283,6 +283,9 @@ class DynamicsGate:
         admit: a function ``(run_nodes, now) -> (clear, refusal)``, the transport's look at
             its domain before t = 0 is left (``apcs_common.ros.foreign``): not clear, wait;
             a refusal, stop with ``EXIT_REFUSED``. None, or no ``run_nodes``: not checked.
+            If it has an attribute ``absent`` (the run's nodes its last look did not find),
+            a wait that still has some once ``startup_timeout`` has passed stops the run
+            (``EXIT_STOPPED``), naming them.
     """
 
     def __init__(self, plant: SteppedPlant, config: DynamicsConfig,
@@ -373,7 +376,7 @@ class DynamicsGate:
             return self._wall0 + (t + self.plant.step_ns) * 1e-9 / config.realtime_factor
         timeout = config.startup_timeout if t == 0 else config.input_timeout
         times = [since + timeout for since in self.schedule.waiting_since(t)]
-        if t == 0 and self._observers:
+        if t == 0 and (self._observers or self.admit is not None):
             times.append(self._wall0 + timeout)
         if self._progress_waiting_since is not None:
             times.append(self._progress_waiting_since + timeout)
@@ -381,11 +384,14 @@ class DynamicsGate:
 
     @property
     def waiting_for(self) -> list[str]:
-        """What the run waits for now (input topics, observers, progress topics)."""
+        """What the run waits for now (input topics, observers, nodes of the run not seen
+        yet, progress topics)."""
         t = self.plant.t_ns
         names = [inp.topic for inp in self.schedule.missing(t)]
         if t == 0 and self._observers:
             names += self._observers
+        if t == 0 and self.admit is not None:
+            names += list(getattr(self.admit, 'absent', ()))
         return names + [topic for topic, done in self._progress.items()
                         if t - done > self.config.progress_window_ns]
 
@@ -472,7 +478,8 @@ class DynamicsGate:
         return True
 
     def _admitted(self, now: float, out: list) -> bool:
-        """True once the domain holds only the run's nodes; a refusal stops the run."""
+        """True once the domain holds the run's nodes, all of them and no other; a refusal
+        stops the run."""
         if self.admit is None:
             return True
         clear, refusal = self.admit(self.config.run_nodes, now)
@@ -492,6 +499,11 @@ class DynamicsGate:
                 and not self._observers_ready()):
             self._stop(out, 'observers', f'nodes {self._missing_observers()} did not subscribe '
                        f'to the truth topics within {timeout:g} s (wall); stopping')
+            return
+        absent = list(getattr(self.admit, 'absent', ())) if t == 0 and self.admit else []
+        if absent and now - self._wall0 > timeout:
+            self._stop(out, 'nodes', f'nodes {absent} of the run did not appear in the ROS '
+                       f'graph within {timeout:g} s (wall); stopping')
             return
         waited = self._progress_waiting_since
         if waited is not None and now - waited > timeout:

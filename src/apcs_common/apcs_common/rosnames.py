@@ -16,6 +16,11 @@ TOPIC_MAX_LENGTH = 255 - 8        # RMW_TOPIC_MAX_NAME_LENGTH (room for DDS's 'r
 NAMESPACE_MAX_LENGTH = TOPIC_MAX_LENGTH - 2      # RMW_NAMESPACE_MAX_LENGTH
 NODE_NAME_MAX_LENGTH = 255        # RMW_NODE_NAME_MAX_NAME_LENGTH
 
+# the name of the hidden node that ends a part of a system (apcs_bringup.launch.watch_name):
+# a launch lists one per node run elsewhere, as it cannot know how they are parted, so the
+# dynamics counts these as the run's when they show but does not wait for them (ros.foreign)
+WATCHER_PREFIX = '_apcs_end_of_'
+
 _WORD = re.compile(r'[A-Za-z0-9_]*\Z')
 _PATH = re.compile(r'[A-Za-z0-9_/]*\Z')
 

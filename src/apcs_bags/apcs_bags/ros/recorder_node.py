@@ -19,7 +19,9 @@ and the progress is the least of these, so the dynamics, which never leads the p
 more than its window and finishes only once the progress reaches end_time, waits for the
 last message of every stream, not only for /clock. A topic whose publishers have all left
 the graph after it published, or that has had no publisher since 2 s (wall) after the first
-/clock past t = 0 (its node was never started, or died at start-up), is no longer waited for (logged
+/clock past t = 0 (the dynamics leaves t = 0 only once every node of the run is in the graph,
+docs/LOCKSTEP.md section 3: its node died at start-up, or never publishes it; without
+apcs-launch's run_nodes, also a node never started), is no longer waited for (logged
 once, by name: the run is not held by the recorder for it); a topic that holds the progress
 back for 2 s (wall) is logged with its last stamp. Without expected topics the
 progress is the latest /clock written.
@@ -155,8 +157,8 @@ class RecorderNode(BusNode):
             raise NodeConfigurationError(self, f'parameter output: {exc}') from None
         self._flushed = 0 if writer == 'process' else None
         self._latest_clock = 0
-        # wall time [s] of the first /clock past t = 0: the dynamics has all its inputs, so
-        # every node of the run is up
+        # wall time [s] of the first /clock past t = 0: the dynamics has all its inputs and
+        # (with apcs-launch's run_nodes) every node of the run is in the graph
         self._first_clock_wall: float | None = None
         self._every = every
         self._pairing: bool | None = None     # known at the first /clock: stamped 0 or not

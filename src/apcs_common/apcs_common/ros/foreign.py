@@ -15,6 +15,14 @@ exit status 2 if the graph holds
   a participant's node names arrive shortly after its endpoints, so a participant of the run
   that has just started is not taken for a foreign one.
 
+The domain is clear only once it holds every node of ``run_nodes`` (but the parts' watchers,
+``WATCHER_PREFIX``), too: a node that nothing
+the dynamics needs at t = 0 comes from (one that only observes the truth, as a sensor whose
+output no controller reads) may still be starting when the inputs of t = 0 are in, and a run
+that left t = 0 without it would have the recorder give up its streams. The nodes not seen
+yet are ``ForeignWatch.absent`` (``Admission.absent``); the gate stops the run, naming them,
+once its start-up timeout has passed (``lockstep.DynamicsGate``).
+
 A participant's endpoints reach the graph by DDS discovery, apart from its messages: a message
 of t = 0 can arrive before the graph shows its sender. So the domain is clear only once the
 graph shows a publisher on every input topic of the dynamics (each has sent its t = 0
@@ -32,8 +40,10 @@ rclpy).
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable, Collection, Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass, field
+
+from ..rosnames import WATCHER_PREFIX
 
 UNKNOWN_NAME = '_NODE_NAME_UNKNOWN_'     # rmw's node name of an endpoint that has no node
 # [s] wall: a participant's node names follow its endpoints, by seconds on a loaded machine;
@@ -64,16 +74,20 @@ class Graph:
     publishers: Mapping[str, int] = field(default_factory=dict)
 
 
+def present(graph: Graph) -> set[str]:
+    """The full names of the nodes ``graph`` shows: a node named by a participant's endpoints
+    counts even before the node list shows it (the two reach the graph apart: an intruder's
+    t = 0 message was let through so)."""
+    return set(graph.nodes).union(*graph.participants.values())
+
+
 def intruders(graph: Graph, own: Collection[str]) -> tuple[list[str], list[str]]:
     """(foreign nodes, participants without a ROS node) of ``graph`` for a run whose nodes
     are ``own`` (full names): each foreign node as a phrase, each nameless participant by its
     GUID prefix."""
     own = set(own)
     counts = Counter(graph.nodes)
-    # a node named by a participant's endpoints counts even before the node list shows it
-    # (the two reach the graph apart: an intruder's t = 0 message was let through so)
-    named = set(counts).union(*graph.participants.values())
-    found = [f'node {name}' for name in sorted(named) if name not in own]
+    found = [f'node {name}' for name in sorted(present(graph)) if name not in own]
     found += [f'a second node {name}' for name in sorted(counts)
               if name in own and counts[name] > 1]
     nameless = sorted(prefix for prefix, names in graph.participants.items() if not names)
@@ -95,12 +109,16 @@ class ForeignWatch:
         self.grace_s = grace_s
         self._first_seen: dict[str, float] = {}
         self._unseen_since: dict[str, float] = {}   # input topic -> when first without publisher
+        self.absent: list[str] = []      # the run's nodes the last graph did not show
 
     def check(self, graph: Graph, now: float) -> tuple[bool, str]:
-        """(clear, refusal) at wall time ``now`` [s]: (True, '') the domain holds only the
-        run's nodes; (False, '') wait, a participant's names may still come; (False, text)
-        refuse, ``text`` the one line naming what is foreign."""
+        """(clear, refusal) at wall time ``now`` [s]: (True, '') the domain holds the run's
+        nodes, all of them and no other; (False, '') wait, a participant's names or a node of
+        the run (``absent``) may still come; (False, text) refuse, ``text`` the one line
+        naming what is foreign."""
         found, nameless = intruders(graph, self.own)
+        self.absent = sorted(name for name in self.own - present(graph)
+                             if not name.rpartition('/')[2].startswith(WATCHER_PREFIX))
         for prefix in nameless:
             self._first_seen.setdefault(prefix, now)
         overdue = [prefix for prefix in nameless
@@ -113,7 +131,7 @@ class ForeignWatch:
         for topic in unseen:
             self._unseen_since.setdefault(topic, now)
         waiting = [topic for topic in unseen if now - self._unseen_since[topic] < self.grace_s]
-        return not nameless and not waiting, ''
+        return not nameless and not waiting and not self.absent, ''
 
     def refusal(self, found: list[str]) -> str:
         shown = ', '.join(found[:SHOWN]) + (f' and {len(found) - SHOWN} more'
@@ -143,15 +161,23 @@ def graph_of(node, inputs: Iterable[str] = ()) -> Graph:
                  publishers)
 
 
-def admission(node) -> Callable[[Iterable[str], float], tuple[bool, str]]:
+class Admission:
     """The dynamics gate's check of its domain (``lockstep.DynamicsGate`` ``admit``) for the
     rclpy ``node``, a ``CoreNode`` whose core's ``inputs`` are the topics whose senders must
-    show in the graph: ``admit(run_nodes, now) -> (clear, refusal)``."""
-    watch: list[ForeignWatch] = []
+    show in the graph: ``admission(run_nodes, now) -> (clear, refusal)``; ``absent``: the
+    run's nodes the last look did not find."""
 
-    def admit(own: Iterable[str], now: float) -> tuple[bool, str]:
-        if not watch:
-            watch.append(ForeignWatch(own, node.context.get_domain_id()))
+    def __init__(self, node):
+        self._node = node
+        self._watch: ForeignWatch | None = None
+
+    def __call__(self, own: Iterable[str], now: float) -> tuple[bool, str]:
+        node = self._node
+        if self._watch is None:
+            self._watch = ForeignWatch(own, node.context.get_domain_id())
         inputs = [node.resolve_topic_name(topic) for topic in node.core.inputs]
-        return watch[0].check(graph_of(node, inputs), now)
-    return admit
+        return self._watch.check(graph_of(node, inputs), now)
+
+    @property
+    def absent(self) -> list[str]:
+        return self._watch.absent if self._watch is not None else []

@@ -14,7 +14,7 @@ from rclpy.time import Time as RosTime
 
 from apcs_common import wire
 from apcs_common.ros.core_node import CoreNode, main_of
-from apcs_common.ros.foreign import admission
+from apcs_common.ros.foreign import Admission
 
 from ..core import DynamicsCore
 
@@ -32,7 +32,7 @@ class DynamicsNode(CoreNode):
     def make_core(self, params) -> DynamicsCore:
         self._sets_own_clock = self._drop_own_clock_subscription()
         return DynamicsCore(params, name=self.get_name(), namespace=self.get_namespace(),
-                            observers_ready=self._observers_ready, admit=admission(self))
+                            observers_ready=self._observers_ready, admit=Admission(self))
 
     def _drop_own_clock_subscription(self) -> bool:
         """With use_sim_time, rclpy's TimeSource subscribes the node to /clock; the dynamics
