@@ -192,6 +192,9 @@ os.kill(os.getpid(), signal.SIGKILL)
     result = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
                             timeout=120, cwd=Path(__file__).parent)
     assert result.returncode == -9 and 'handed' in result.stdout, result.stderr[-2000:]
+    # its standard error is the child's too (read until the child ended): the child, whose
+    # counts nobody reads any more, ends without a traceback (BrokenPipeError on its output)
+    assert 'Traceback' not in result.stderr and 'Error' not in result.stderr, result.stderr
     import time
     deadline = time.monotonic() + 30             # the orphaned child closes the bag
     while not (tmp_path / 'bag' / 'metadata.yaml').exists():

@@ -13,7 +13,8 @@ machine with two cores runs beside the container:
   opens the bag, writes every message in order and, at the end of its input, closes the bag
   and prints the message count per topic as JSON on its standard output;
 - the end of its input is also what a dead parent leaves (even after SIGKILL): the child then
-  closes the bag with everything it received, so the bag needs no salvage. The child ignores
+  closes the bag with everything it received, so the bag needs no salvage (and ends with
+  status 0 and no message: nobody is left to read its counts). The child ignores
   SIGINT and SIGTERM (a Ctrl-C reaches the whole process group): it stops at the end of its
   input only;
 - a child that cannot open the bag, or dies, is an error of the parent (``BagError``; the
@@ -280,8 +281,13 @@ def serve(path: str, storage: str, stdin=None, stdout=None) -> int:
             writer.write(names[index], stamp, data)
     finally:
         writer.close()
-    json.dump(dict(writer.counts), stdout)
-    stdout.flush()
+    try:
+        json.dump(dict(writer.counts), stdout)
+        stdout.flush()
+    except BrokenPipeError:
+        # the parent is gone (killed): the bag is closed, and nobody is left to read its
+        # counts; no second error when Python flushes the stream at exit
+        os.dup2(os.open(os.devnull, os.O_WRONLY), stdout.fileno())
     return 0
 
 
