@@ -19,7 +19,11 @@ from apcs_bags.bag import read_raw
 # prints how many writes returned. The child writes MCAP more slowly than the parent produces,
 # so the pipe is full most of the time.
 PARENT = r'''
-import json, sys
+import json, signal, sys
+# Ctrl-C raises KeyboardInterrupt, as in a Python program started from a terminal, whatever
+# this process inherited: a suite started in the background (`cmd &`, nohup) ignores SIGINT,
+# and an ignored signal stays ignored across exec (the parent then never stopped: a 60 s hang)
+signal.signal(signal.SIGINT, signal.default_int_handler)
 from apcs_bags.writer_process import BagWriterProcess
 from apcs_common import wire
 writer = BagWriterProcess(sys.argv[1], 'mcap', {'/clock': 'rosgraph_msgs/msg/Clock',
