@@ -5,7 +5,9 @@ distributed run, a composed run, ``apcs-reproduce --only fig7 --quick``, both de
 tests/test_launch_file.py against the install space. The environment copies the venv this suite
 runs in (its interpreter and third-party packages), so each CI combination checks its own.
 
-Slow (a few minutes; the first run also builds .venv-colcon-<python>, about 2 minutes).
+Slow (about a minute; scripts/test builds .venv-colcon-<python> before the suite, with
+``scripts/colcon-check --prepare``: about 2 minutes the first time. Run alone on a fresh
+checkout, this test builds it).
 """
 
 import os
