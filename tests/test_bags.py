@@ -359,3 +359,85 @@ def test_apcs_replay_of_a_recorded_bag_leaves_out_the_tf_topics_it_cannot_publis
                            capture_output=True, text=True, timeout=120, env=env)
     assert named.returncode == 2 and "topic '/tf'" in named.stderr and 'cannot be imported' \
         in named.stderr
+
+
+# A reader of one topic, in its own process: prints 'ready' once it subscribes, then the count
+# of messages received after each one; it ends after 60 s or at SIGINT.
+READER = r'''
+import sys, time
+import rclpy
+from std_msgs.msg import Float64MultiArray
+from apcs_common.ros.qos import LOCKSTEP_QOS
+rclpy.init()
+node = rclpy.create_node('slow_reader')
+count = [0]
+def got(_msg):
+    count[0] += 1
+    print(count[0], flush=True)
+node.create_subscription(Float64MultiArray, sys.argv[1], got, LOCKSTEP_QOS, raw=True)
+print('ready', flush=True)
+end = time.monotonic() + 60
+try:
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.1)
+except KeyboardInterrupt:
+    pass
+'''
+
+
+@pytest.mark.parametrize('stopped', [False, True])
+def test_apcs_replay_ends_once_its_readers_acknowledged_every_message(tmp_path, stopped):
+    # before, it left 0.5 s after the last message: a reader further behind (a loaded machine)
+    # lost the rest with the writer, silently. A reader that takes nothing more (here
+    # SIGSTOPped once it got the first message) is named after ACKED_S (2 s here), and the
+    # replay ends all the same
+    import os
+    import signal
+    import sys
+    from pathlib import Path
+
+    from launching import domain_id
+    writer = BagWriter(tmp_path / 'bag')
+    writer.add_topic('/ack/modes', 'std_msgs/msg/Float64MultiArray')
+    for k in range(200):
+        writer.write('/ack/modes', k * 10_000_000, float_array(np.arange(100) + k))
+    writer.close()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id()))
+    reader = subprocess.Popen([sys.executable, '-c', READER, '/ack/modes'], env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    replay = None
+    try:
+        assert reader.stdout.readline().strip() == 'ready', reader.stderr.read()
+        # a reader acknowledges at the writer's next heartbeat (Fast DDS: every 3 s), so the
+        # healthy reader gets the default ACKED_S, 10 s, the stopped one 2 s
+        script = ('import sys; from apcs_bags.ros import replay_node; '
+                  f'replay_node.ACKED_S = {2.0 if stopped else 10.0}; '
+                  'sys.exit(replay_node.main(sys.argv[1:]))')
+        replay = subprocess.Popen([sys.executable, '-c', script, str(tmp_path / 'bag'),
+                                   '--rate', '1', '--no-clock'], stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True, env=env,
+                                  cwd=Path(__file__).parent)
+        counts = [int(reader.stdout.readline())]         # 2 s of messages: the first came
+        if stopped:
+            reader.send_signal(signal.SIGSTOP)
+        else:
+            for line in reader.stdout:
+                counts.append(int(line))
+                if counts[-1] == 200:
+                    break
+        out, err = replay.communicate(timeout=120)
+        assert replay.returncode == 0 and 'Traceback' not in err, err
+        assert out.strip().endswith(f'published 200 messages from {tmp_path / "bag"}'), out
+        if stopped:
+            assert ('apcs-replay: warning: a reader of /ack/modes had not acknowledged every '
+                    'message 2 s after the last one') in err, err
+        else:
+            assert err == '' and counts == list(range(1, 201)), (err, counts[-3:])
+    finally:
+        if replay is not None and replay.poll() is None:
+            replay.kill()
+            replay.communicate()
+        if stopped:
+            reader.send_signal(signal.SIGCONT)
+        reader.kill()
+        reader.communicate()

@@ -288,6 +288,12 @@ def test_replayed_sensor_streams_drive_a_fresh_adcs_to_the_original_commands(ref
              '--rate', '4', '--no-clock'], env={**env, 'ROS_DOMAIN_ID': domain},
             capture_output=True, text=True, timeout=120)
         assert replay.returncode == 0, replay.stdout + replay.stderr
+        assert 'warning' not in replay.stderr, replay.stderr
+        # the replay returns once the ADCS and the recorder have acknowledged every message,
+        # i.e. hold them in their readers; on a loaded machine their callbacks can still be
+        # behind the 4 x replay (CI once: 719 of the 800 torques, 772 of the APM angles), and
+        # the SIGINT would stop them before they got there
+        time.sleep(2.0)
     finally:
         adcs.send_signal(signal.SIGINT)
         adcs.wait(timeout=60)

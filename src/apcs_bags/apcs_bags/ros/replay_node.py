@@ -11,6 +11,14 @@ node (``replay``) takes ROS arguments as any node (``--ros-args -r __ns:=/x``) a
 parameters. Ctrl-C or SIGTERM stops it as they stop a node (``runner.StopSignals``): the
 replay ends between two messages, says how many it published, and exits 0.
 
+At the end it waits 0.5 s (a reader matching late still gets the writers' history: the QoS
+is TRANSIENT_LOCAL), then until every reader matched has acknowledged every message (the
+reliable writers' ``wait_for_all_acked``), at most ``ACKED_S``, before its writers go: a
+writer that is gone delivers nothing more, and a reader on a loaded machine can be some way
+behind. A reader acknowledges at the writer's next heartbeat (Fast DDS: every 3 s), so the
+end takes up to about 3 s. The topics of readers that have not acknowledged by then are named
+on standard error.
+
 ``/tf`` and ``/tf_static``, which the recorder writes (tf2_msgs/msg/TFMessage, docs/BAGS.md),
 cannot be published where tf2_msgs cannot be imported (no PyPI wheel): replaying every topic
 then leaves them out, saying so; naming them in ``--topics`` is refused as any such type.
@@ -36,6 +44,7 @@ from ..topics import TF_TOPICS
 
 
 STOP_POLL_S = 0.1          # [s] wall: how often a wait looks for Ctrl-C / SIGTERM
+ACKED_S = 10.0             # [s] wall: at most this long for the readers to acknowledge the end
 
 
 def message_class(msgtype: str):
@@ -144,7 +153,12 @@ def _publish(checked_bag, bag: str, classes: dict, rate: float, topics: list[str
                 last_clock = stamp
             publisher.publish(bytes(data))
             count += 1
-        wait(0.5)                                 # let reliable writers deliver the last ones
+        wait(0.5)                                 # a reader that matches only now
+        if stop.received is None:
+            writers = dict(publishers)
+            if clock_pub is not None:
+                writers['/clock'] = clock_pub
+            _await_acknowledgements(writers, wait, stop)
     finally:
         executor.shutdown()
         node.destroy_node()
@@ -155,6 +169,24 @@ def _publish(checked_bag, bag: str, classes: dict, rate: float, topics: list[str
     else:
         print(f'apcs-replay: published {count} messages from {bag}', flush=True)
     return 0
+
+
+def _await_acknowledgements(writers: dict, wait, stop: StopSignals) -> None:
+    """Until every matched reader has acknowledged every message of ``writers`` (topic ->
+    publisher), at most ACKED_S, or a stop; the topics still unacknowledged then are named."""
+    from rclpy.duration import Duration
+    now = Duration(nanoseconds=0)
+    deadline = time.monotonic() + ACKED_S
+    pending = list(writers)
+    while True:
+        pending = [topic for topic in pending if not writers[topic].wait_for_all_acked(now)]
+        if not pending or stop.received is not None or time.monotonic() >= deadline:
+            break
+        wait(STOP_POLL_S)
+    if pending and stop.received is None:
+        print(f'apcs-replay: warning: a reader of {", ".join(pending)} had not acknowledged '
+              f'every message {ACKED_S:g} s after the last one; it may miss the last ones',
+              file=sys.stderr, flush=True)
 
 
 def _remap_rule(text: str) -> tuple[str, str]:
