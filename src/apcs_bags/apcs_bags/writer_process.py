@@ -48,6 +48,8 @@ import time
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
+from apcs_common.cliargs import discard_output
+
 from .bag import BagError, BagWriter
 
 FRAME = struct.Struct('<HqI')        # topic index, bag timestamp [ns], payload length
@@ -285,9 +287,8 @@ def serve(path: str, storage: str, stdin=None, stdout=None) -> int:
         json.dump(dict(writer.counts), stdout)
         stdout.flush()
     except BrokenPipeError:
-        # the parent is gone (killed): the bag is closed, and nobody is left to read its
-        # counts; no second error when Python flushes the stream at exit
-        os.dup2(os.open(os.devnull, os.O_WRONLY), stdout.fileno())
+        # the parent is gone (killed): the bag is closed, and nobody is left to read its counts
+        discard_output()
     return 0
 
 

@@ -280,6 +280,15 @@ def new_folder(text: str) -> Path:
     return path
 
 
+def discard_output() -> None:
+    """After a BrokenPipeError on standard output (its reader gone): what is still written
+    there, and Python's flush at exit, go nowhere instead of raising a second error."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):        # no descriptor to replace: drop the stream
+        sys.stdout = open(os.devnull, 'w')
+
+
 # -- Ctrl-C -----------------------------------------------------------------------------------
 def entry_point(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]:
     """Decorate a command's ``main(argv)``: Ctrl-C (SIGINT) at any moment, in its imports too,
@@ -309,10 +318,7 @@ def entry_point(prog: str) -> Callable[[Callable[..., int]], Callable[..., int]]
                 print(f'{prog}: interrupted', file=sys.stderr, flush=True)
                 return EXIT_INTERRUPTED
             except BrokenPipeError:
-                try:                             # no second error when Python flushes stdout
-                    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-                except (OSError, ValueError):    # no descriptor to replace: drop the stream
-                    sys.stdout = open(os.devnull, 'w')
+                discard_output()
                 return 1
             except (ImportError, SystemError):   # an interrupt inside an extension's import
                 if not received:

@@ -390,8 +390,8 @@ class DynamicsGate:
         names = [inp.topic for inp in self.schedule.missing(t)]
         if t == 0 and self._observers:
             names += self._observers
-        if t == 0 and self.admit is not None:
-            names += list(getattr(self.admit, 'absent', ()))
+        if t == 0:
+            names += self._absent_nodes()
         return names + [topic for topic, done in self._progress.items()
                         if t - done > self.config.progress_window_ns]
 
@@ -477,6 +477,10 @@ class DynamicsGate:
         self._observers = []
         return True
 
+    def _absent_nodes(self) -> list[str]:
+        """The run's nodes the domain check's last look did not find (none once admitted)."""
+        return list(getattr(self.admit, 'absent', ())) if self.admit is not None else []
+
     def _admitted(self, now: float, out: list) -> bool:
         """True once the domain holds the run's nodes, all of them and no other; a refusal
         stops the run."""
@@ -500,7 +504,7 @@ class DynamicsGate:
             self._stop(out, 'observers', f'nodes {self._missing_observers()} did not subscribe '
                        f'to the truth topics within {timeout:g} s (wall); stopping')
             return
-        absent = list(getattr(self.admit, 'absent', ())) if t == 0 and self.admit else []
+        absent = self._absent_nodes() if t == 0 else []
         if absent and now - self._wall0 > timeout:
             self._stop(out, 'nodes', f'nodes {absent} of the run did not appear in the ROS '
                        f'graph within {timeout:g} s (wall); stopping')

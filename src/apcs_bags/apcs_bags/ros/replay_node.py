@@ -154,11 +154,10 @@ def _publish(checked_bag, bag: str, classes: dict, rate: float, topics: list[str
             publisher.publish(bytes(data))
             count += 1
         wait(0.5)                                 # a reader that matches only now
-        if stop.received is None:
-            writers = dict(publishers)
-            if clock_pub is not None:
-                writers['/clock'] = clock_pub
-            _await_acknowledgements(writers, wait, stop)
+        writers = dict(publishers)
+        if clock_pub is not None:
+            writers['/clock'] = clock_pub
+        _await_acknowledgements(writers, wait, stop)
     finally:
         executor.shutdown()
         node.destroy_node()

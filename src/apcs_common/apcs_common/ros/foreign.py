@@ -15,11 +15,11 @@ exit status 2 if the graph holds
   a participant's node names arrive shortly after its endpoints, so a participant of the run
   that has just started is not taken for a foreign one.
 
-The domain is clear only once it holds every node of ``run_nodes`` (but the parts' watchers,
-``WATCHER_PREFIX``), too: a node that nothing
-the dynamics needs at t = 0 comes from (one that only observes the truth, as a sensor whose
-output no controller reads) may still be starting when the inputs of t = 0 are in, and a run
-that left t = 0 without it would have the recorder give up its streams. The nodes not seen
+The domain is clear only once it holds every node of ``run_nodes`` too (but the parts'
+watchers, ``WATCHER_PREFIX``): a node from which nothing the dynamics needs at t = 0 comes
+(one that only observes the truth, as a sensor whose output no controller reads) may still
+be starting when the inputs of t = 0 are in, and a run that left t = 0 without it would have
+the recorder give up its streams. The nodes not seen
 yet are ``ForeignWatch.absent`` (``Admission.absent``); the gate stops the run, naming them,
 once its start-up timeout has passed (``lockstep.DynamicsGate``).
 
@@ -164,7 +164,7 @@ def graph_of(node, inputs: Iterable[str] = ()) -> Graph:
 class Admission:
     """The dynamics gate's check of its domain (``lockstep.DynamicsGate`` ``admit``) for the
     rclpy ``node``, a ``CoreNode`` whose core's ``inputs`` are the topics whose senders must
-    show in the graph: ``admission(run_nodes, now) -> (clear, refusal)``; ``absent``: the
+    show in the graph: called as ``(run_nodes, now) -> (clear, refusal)``; ``absent``: the
     run's nodes the last look did not find."""
 
     def __init__(self, node):
